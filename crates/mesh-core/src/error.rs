@@ -1,0 +1,142 @@
+//! The error type of mesh-core.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in mesh-core: reading files, validating meshes,
+/// building operators and solving eigenproblems.
+#[derive(Debug, thiserror::Error)]
+pub enum MeshError {
+    /// The file could not be opened or read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+    /// The file is not well formed.
+    #[error("{path}:{line}: {reason}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line number (0 when the format is binary or the line is unknown).
+        line: usize,
+        /// What was expected and what was found.
+        reason: String,
+    },
+    /// The file's extension names no format this crate reads.
+    #[error("{path}: unknown mesh format (expected .off, .obj or .ply)")]
+    UnknownFormat {
+        /// The file.
+        path: PathBuf,
+    },
+    /// A mesh read from a file failed validation.
+    #[error("{path}: {source}")]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// The validation error.
+        source: Box<MeshError>,
+    },
+    /// The mesh has no vertices or no faces, or too few for the operation.
+    #[error("mesh too small: {reason}")]
+    TooSmall {
+        /// What was needed.
+        reason: String,
+    },
+    /// A vertex coordinate is NaN or infinite.
+    #[error("vertex {vertex} has a non-finite coordinate")]
+    NonFinite {
+        /// The vertex.
+        vertex: usize,
+    },
+    /// A face references a vertex that does not exist.
+    #[error("face {face} references vertex {index}, but the mesh has {vertices} vertices")]
+    IndexOutOfRange {
+        /// The face.
+        face: usize,
+        /// The offending index.
+        index: u64,
+        /// Number of vertices.
+        vertices: usize,
+    },
+    /// A face uses the same vertex twice.
+    #[error("face {face} repeats vertex {vertex}")]
+    RepeatedVertex {
+        /// The face.
+        face: usize,
+        /// The repeated vertex.
+        vertex: u32,
+    },
+    /// A face has zero area where an operator needs a positive one.
+    #[error("face {face} is degenerate (zero area)")]
+    DegenerateMesh {
+        /// The face.
+        face: usize,
+    },
+    /// A vertex belongs to no face, so it has no mass.
+    #[error("vertex {vertex} belongs to no face")]
+    IsolatedVertex {
+        /// The vertex.
+        vertex: usize,
+    },
+    /// The mesh is not a 2-manifold where the operation needs one.
+    #[error("mesh is not manifold: {reason}")]
+    NonManifold {
+        /// Where and why.
+        reason: String,
+    },
+    /// A parameter is out of its valid range.
+    #[error("invalid parameter `{name}`: {reason}")]
+    InvalidParameter {
+        /// The field name.
+        name: &'static str,
+        /// Why it is invalid.
+        reason: String,
+    },
+    /// A sparse factorization failed (matrix not positive definite, or out of memory).
+    #[error("factorization failed: {reason}")]
+    Factorization {
+        /// What the solver reported.
+        reason: String,
+    },
+    /// An iterative solver stopped before reaching its tolerance.
+    #[error("not converged after {iterations} iterations (largest residual {residual:e})")]
+    NotConverged {
+        /// Iterations or restarts used.
+        iterations: usize,
+        /// Largest residual reached.
+        residual: f64,
+    },
+    /// The shape is not mirror-symmetric enough for an extrinsic symmetry map.
+    #[error("shape is not mirror-symmetric: {reason}")]
+    NotSymmetric {
+        /// The measured quality.
+        reason: String,
+    },
+    /// Two objects that must agree in size do not.
+    #[error("size mismatch: {reason}")]
+    SizeMismatch {
+        /// What disagreed.
+        reason: String,
+    },
+}
+
+/// Shorthand for results in this crate.
+pub type Result<T, E = MeshError> = std::result::Result<T, E>;
+
+impl MeshError {
+    /// Attach a file path to a validation error.
+    pub fn in_file(self, path: impl Into<PathBuf>) -> Self {
+        match self {
+            e @ (MeshError::Io { .. }
+            | MeshError::Parse { .. }
+            | MeshError::UnknownFormat { .. }
+            | MeshError::InFile { .. }) => e,
+            other => MeshError::InFile {
+                path: path.into(),
+                source: Box::new(other),
+            },
+        }
+    }
+}

@@ -1,0 +1,105 @@
+//! `runner`: the command-line front end of the SHREC'10 toolkit.
+//!
+//! Subcommands so far: `mesh-info` (counts, topology and geometry of a mesh file,
+//! as JSON) and `spectrum` (the smallest Laplacian eigenvalues of a mesh). Errors
+//! print one line to stderr and exit with code 2.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use mesh_core::laplacian::{LaplacianKind, laplacian};
+use mesh_core::spectrum::{SpectrumParams, eigenbasis};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(
+    name = "runner",
+    version,
+    about = "SHREC'10 robust correspondence benchmark toolkit"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print counts, topology and geometry of a mesh (OFF, OBJ or PLY) as JSON.
+    MeshInfo {
+        /// The mesh file.
+        file: PathBuf,
+    },
+    /// Print the k smallest eigenvalues of a Laplacian of a mesh.
+    Spectrum {
+        /// The mesh file.
+        file: PathBuf,
+        /// Number of eigenpairs.
+        #[arg(long, default_value_t = 20)]
+        k: usize,
+        /// cotan, graph or graph-normalized.
+        #[arg(long, default_value = "cotan")]
+        laplacian: LaplacianKind,
+    },
+}
+
+fn mesh_info(file: &PathBuf) -> Result<serde_json::Value> {
+    let mesh = mesh_core::io::read_mesh(file)?;
+    let topo = mesh.topology();
+    let man = topo.manifold();
+    Ok(serde_json::json!({
+        "file": file.display().to_string(),
+        "vertices": mesh.n_vertices(),
+        "faces": mesh.n_faces(),
+        "edges": topo.n_edges(),
+        "components": topo.n_components(),
+        "isolated_vertices": topo.n_isolated_vertices(),
+        "boundary_loops": topo.boundary_loops().len(),
+        "euler_characteristic": topo.euler_characteristic(),
+        "genus": topo.genus(),
+        "manifold": man.is_manifold(),
+        "oriented": man.is_oriented_manifold(),
+        "non_manifold_edges": man.non_manifold_edges.len(),
+        "non_manifold_vertices": man.non_manifold_vertices.len(),
+        "area": mesh.area(),
+        "mean_edge_length": mesh.mean_edge_length(),
+        "degenerate_faces": mesh.degenerate_faces().len(),
+    }))
+}
+
+fn spectrum(file: &PathBuf, k: usize, kind: LaplacianKind) -> Result<serde_json::Value> {
+    let mesh = mesh_core::io::read_mesh(file)?;
+    let start = Instant::now();
+    let topo = mesh.topology();
+    let op = laplacian(&mesh, &topo, kind).with_context(|| file.display().to_string())?;
+    let basis =
+        eigenbasis(&op, &SpectrumParams::new(k)).with_context(|| file.display().to_string())?;
+    let seconds = start.elapsed().as_secs_f64();
+    Ok(serde_json::json!({
+        "file": file.display().to_string(),
+        "laplacian": kind.name(),
+        "k": k,
+        "eigenvalues": basis.values,
+        "max_residual": basis.max_residual,
+        "solver": format!("{:?}", basis.solver),
+        "seconds": seconds,
+    }))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let out = match &cli.command {
+        Command::MeshInfo { file } => mesh_info(file),
+        Command::Spectrum { file, k, laplacian } => spectrum(file, *k, *laplacian),
+    };
+    match out {
+        Ok(v) => {
+            println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
