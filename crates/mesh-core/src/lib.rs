@@ -1,4 +1,31 @@
-//! mesh-core
+//! # mesh-core
+//!
+//! What every correspondence method of the workspace shares:
+//!
+//! - [`TriMesh`]: `f64` positions and `u32` triangles, validated on construction
+//!   (indices in range, finite coordinates, no face repeating a vertex), with
+//!   typed ids [`VertexId`], [`FaceId`] and per-element geometry (areas, normals,
+//!   lumped mass, mean edge length, degenerate faces).
+//! - [`topology`]: edges, CSR vertex/face adjacency, boundary loops, connected
+//!   components, manifoldness, Euler characteristic and genus.
+//! - [`io`]: OFF in every form found in the wild (including the SHREC'10
+//!   variant), OBJ, PLY ASCII and binary (ply-rs-bw) and SHREC'10 `.labels`;
+//!   every parse error names the file, the line and what was expected.
+//! - [`laplacian`]: cotangent stiffness with lumped mass, and Gaussian-weighted
+//!   graph Laplacians, unnormalized and normalized, as `(L, M)` pencils.
+//! - [`spectrum`]: the smallest eigenpairs of `L x = lambda M x` by shift-invert
+//!   block Lanczos ([`lanczos`]) on a sparse Cholesky factorization
+//!   ([`cholesky`]), dense for small meshes, residuals checked.
+//! - [`sampling`] (farthest point sampling over any [`sampling::DistanceField`]),
+//!   [`knn`] (kd-tree and brute-force nearest neighbours), [`symmetry`] (mirror
+//!   maps with a quality report).
+//! - [`matcher`]: the [`Matcher`] trait, [`Correspondence`] and [`SurfacePoint`],
+//!   and the per-shape [`Shape`] cache through which methods and pairs share work.
+//! - [`shapes`]: analytic test shapes (grid, icosphere, torus, tetrahedron).
+//!
+//! Library code never prints and never panics on bad input: it returns
+//! [`MeshError`] (or [`MatchError`]) values that the runner turns into messages.
+
 pub mod cholesky;
 pub mod error;
 pub mod geometry;
@@ -7,7 +34,47 @@ pub mod io;
 pub mod knn;
 pub mod lanczos;
 pub mod laplacian;
+pub mod matcher;
 pub mod mesh;
+pub mod sampling;
 pub mod shapes;
 pub mod spectrum;
+pub mod symmetry;
 pub mod topology;
+
+pub use error::{MeshError, Result};
+pub use ids::{FaceId, VertexId};
+pub use laplacian::{LaplacianKind, Operator};
+pub use matcher::{Correspondence, Density, MatchError, Matcher, Shape, ShapeCache, SurfacePoint};
+pub use mesh::TriMesh;
+pub use spectrum::{Eigenbasis, SpectrumParams};
+pub use topology::Topology;
+
+/// Where the reference data of `../shared/data` lives for tests: the directory
+/// named by `SHREC10_DATA`, else `shared/data` beside the workspace root. `None`
+/// (and a message on stderr, for the test log) when it is absent.
+#[doc(hidden)]
+pub fn test_data_dir(manifest_dir: &str) -> Option<std::path::PathBuf> {
+    let dir = match std::env::var_os("SHREC10_DATA") {
+        Some(d) => std::path::PathBuf::from(d),
+        None => {
+            let mut p = std::path::PathBuf::from(manifest_dir);
+            // Walk up to the workspace root (the directory holding Cargo.lock).
+            while !p.join("Cargo.lock").exists() {
+                if !p.pop() {
+                    break;
+                }
+            }
+            p.join("..").join("shared").join("data")
+        }
+    };
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "skipped: reference data not found at {} (set SHREC10_DATA to run this test)",
+            dir.display()
+        );
+        None
+    }
+}

@@ -26,6 +26,14 @@ pub enum PlyEncoding {
     BinaryBigEndian,
 }
 
+/// A library's message folded onto one line.
+fn one_line(e: impl std::fmt::Display) -> String {
+    e.to_string()
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 fn scalar(p: &Property) -> Option<f64> {
     Some(match *p {
         Property::Char(v) => v as f64,
@@ -63,7 +71,7 @@ pub fn parse_ply(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
     let mut reader = Reader::new(std::io::BufReader::new(bytes));
     let header = parser
         .read_header(&mut reader)
-        .map_err(|e| err(reader.line(), format!("PLY header: {e}")))?;
+        .map_err(|e| err(reader.line(), format!("PLY header: {}", one_line(e))))?;
     // Refuse counts the file cannot hold before the parser allocates for them:
     // every element takes at least one byte.
     let declared: usize = header.elements.values().map(|e| e.count).sum();
@@ -82,7 +90,12 @@ pub fn parse_ply(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
     for (name, element) in &header.elements {
         let payload = parser
             .read_payload_for_element(&mut reader, element, &header)
-            .map_err(|e| err(reader.line(), format!("PLY element `{name}`: {e}")))?;
+            .map_err(|e| {
+                err(
+                    reader.line(),
+                    format!("PLY element `{name}`: {}", one_line(e)),
+                )
+            })?;
         match name.as_str() {
             "vertex" => vertices = payload,
             "face" => faces = payload,

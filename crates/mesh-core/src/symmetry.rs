@@ -1,0 +1,193 @@
+//! Extrinsic mirror symmetry: the map `v -> nearest vertex to reflect(v)` of a
+//! shape that is mirror-symmetric about a coordinate plane.
+//!
+//! The plane is `x_axis = c` with `c` the mean vertex coordinate along the axis
+//! (on the plane for a vertex set that is exactly symmetric). Each vertex is
+//! reflected and matched to its nearest vertex with a kd-tree. The report says
+//! how good the map is: the fraction of vertices `v` with `map[map[v]] = v`
+//! (1 for an exact symmetry), whether the map is a bijection, the largest
+//! distance between a reflected vertex and its match, and the largest change of an
+//! edge's length under the map, both relative to the mean edge length.
+
+use crate::error::{MeshError, Result};
+use crate::knn::NearestNeighbors;
+use crate::mesh::TriMesh;
+use crate::topology::Topology;
+
+/// A coordinate axis; the mirror plane is perpendicular to it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axis {
+    /// Reflect `x`.
+    X,
+    /// Reflect `y`.
+    Y,
+    /// Reflect `z`.
+    Z,
+}
+
+impl Axis {
+    fn index(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        }
+    }
+}
+
+/// Quality of a mirror map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SymmetryReport {
+    /// The reflected axis.
+    pub axis: Axis,
+    /// Position of the mirror plane along the axis.
+    pub plane: f64,
+    /// Fraction of vertices in 2-cycles or fixed points of the map.
+    pub involution_fraction: f64,
+    /// Whether the map is a permutation.
+    pub bijective: bool,
+    /// Largest distance from a reflected vertex to its match, over the mean edge length.
+    pub max_residual: f64,
+    /// Largest `| |m(a) m(b)| - |a b| |` over the edges `ab`, over the mean edge length.
+    pub max_edge_residual: f64,
+}
+
+/// A mirror map with its report.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MirrorMap {
+    /// `map[v]`: the vertex symmetric to `v`.
+    pub map: Vec<u32>,
+    /// How good it is.
+    pub report: SymmetryReport,
+}
+
+/// The mirror map of `mesh` about the plane perpendicular to `axis`; with `None`,
+/// the axis whose map has the largest involution fraction. Fails with
+/// [`MeshError::NotSymmetric`] when fewer than `min_involution` of the vertices
+/// (for example 0.9) are in 2-cycles or fixed points.
+pub fn mirror_map(mesh: &TriMesh, axis: Option<Axis>, min_involution: f64) -> Result<MirrorMap> {
+    let topo = Topology::new(mesh);
+    let tree = NearestNeighbors::from_points3(mesh.positions());
+    let h = crate::mesh::mean_edge_length(mesh.positions(), &topo.edges);
+    let axes = match axis {
+        Some(a) => vec![a],
+        None => vec![Axis::X, Axis::Y, Axis::Z],
+    };
+    let mut best: Option<MirrorMap> = None;
+    for a in axes {
+        let m = map_about(mesh, &topo, &tree, a, h);
+        if best
+            .as_ref()
+            .is_none_or(|b| m.report.involution_fraction > b.report.involution_fraction)
+        {
+            best = Some(m);
+        }
+    }
+    let best = best.ok_or_else(|| MeshError::NotSymmetric {
+        reason: "no axis given".into(),
+    })?;
+    if best.report.involution_fraction < min_involution {
+        return Err(MeshError::NotSymmetric {
+            reason: format!(
+                "best plane (axis {:?}) maps only {:.1}% of the vertices to an exact twin, below {:.1}%",
+                best.report.axis,
+                100.0 * best.report.involution_fraction,
+                100.0 * min_involution
+            ),
+        });
+    }
+    Ok(best)
+}
+
+fn map_about(
+    mesh: &TriMesh,
+    topo: &Topology,
+    tree: &NearestNeighbors,
+    axis: Axis,
+    h: f64,
+) -> MirrorMap {
+    let k = axis.index();
+    let p = mesh.positions();
+    let n = p.len();
+    let plane = p.iter().map(|q| q[k]).sum::<f64>() / n as f64;
+    let queries: Vec<f64> = p
+        .iter()
+        .flat_map(|q| {
+            let mut r = *q;
+            r[k] = 2.0 * plane - r[k];
+            r
+        })
+        .collect();
+    let hits = tree.nearest_batch(&queries);
+    let map: Vec<u32> = hits.iter().map(|h| h.0).collect();
+    let max_residual = hits.iter().map(|h| h.1.sqrt()).fold(0.0, f64::max) / h;
+    let invol = (0..n)
+        .filter(|&v| map[map[v] as usize] as usize == v)
+        .count();
+    let mut seen = vec![false; n];
+    let mut bijective = true;
+    for &m in &map {
+        if std::mem::replace(&mut seen[m as usize], true) {
+            bijective = false;
+        }
+    }
+    let max_edge_residual = topo
+        .edges
+        .iter()
+        .map(|e| {
+            let (a, b) = (e[0] as usize, e[1] as usize);
+            let d0 = crate::geometry::dist(p[a], p[b]);
+            let d1 = crate::geometry::dist(p[map[a] as usize], p[map[b] as usize]);
+            (d1 - d0).abs()
+        })
+        .fold(0.0, f64::max)
+        / h;
+    MirrorMap {
+        map,
+        report: SymmetryReport {
+            axis,
+            plane,
+            involution_fraction: invol as f64 / n as f64,
+            bijective,
+            max_residual,
+            max_edge_residual,
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes;
+
+    #[test]
+    fn sphere_is_symmetric_about_every_axis() {
+        let m = shapes::icosphere(3, 2.0);
+        for a in [Axis::X, Axis::Y, Axis::Z] {
+            let mm = mirror_map(&m, Some(a), 0.99).unwrap();
+            assert_eq!(mm.report.involution_fraction, 1.0);
+            assert!(mm.report.bijective);
+            assert!(mm.report.max_residual < 1e-9);
+            assert!(mm.report.max_edge_residual < 1e-9);
+            for v in 0..m.n_vertices() {
+                let q = m.positions()[mm.map[v] as usize];
+                let p = m.positions()[v];
+                assert!((q[a.index()] + p[a.index()]).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn asymmetric_shape_is_refused() {
+        let g = shapes::grid(6, 6, 1.0);
+        let mut p = g.positions().to_vec();
+        for (i, q) in p.iter_mut().enumerate() {
+            q[2] = (i as f64 * 1.7).sin();
+        }
+        let m = g.with_positions(p).unwrap();
+        assert!(matches!(
+            mirror_map(&m, Some(Axis::Z), 0.9),
+            Err(MeshError::NotSymmetric { .. })
+        ));
+    }
+}
