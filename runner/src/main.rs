@@ -81,6 +81,7 @@ fn spectrum(file: &PathBuf, k: usize, kind: LaplacianKind) -> Result<serde_json:
         "k": k,
         "eigenvalues": basis.values,
         "max_residual": basis.max_residual,
+        "orthogonality_error": basis.orthogonality_error,
         "solver": format!("{:?}", basis.solver),
         "seconds": seconds,
     }))

@@ -71,8 +71,28 @@ impl Cholesky {
         self.values.len()
     }
 
-    /// Solve `A X = B` in place (`rhs` holds `B` on entry, `X` on exit).
+    /// Solve `A X = B` in place (`rhs` holds `B` on entry, `X` on exit). The
+    /// columns are split between the threads of the rayon pool: faer's simplicial
+    /// triangular solves run on one thread.
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
+        let threads = rayon::current_num_threads().max(1);
+        if rhs.ncols() < 2 || threads == 1 {
+            return self.solve_block(rhs);
+        }
+        let per = rhs.ncols().div_ceil(threads.min(rhs.ncols()));
+        let mut parts = Vec::new();
+        let mut rest = rhs;
+        while rest.ncols() > 0 {
+            let take = per.min(rest.ncols());
+            let (head, tail) = rest.split_at_col_mut(take);
+            parts.push(head);
+            rest = tail;
+        }
+        use rayon::prelude::*;
+        parts.into_par_iter().for_each(|p| self.solve_block(p));
+    }
+
+    fn solve_block(&self, rhs: MatMut<'_, f64>) {
         let par = faer::get_global_parallelism();
         let mut mem = MemBuffer::new(
             self.symbolic

@@ -41,6 +41,9 @@ pub struct LanczosParams {
     pub tolerance: f64,
     /// Restarts before giving up.
     pub max_restarts: usize,
+    /// Second-pass threshold of the reorthogonalization: [`FAST_REORTH_RATIO`]
+    /// or [`STRICT_REORTH_RATIO`].
+    pub reorth: f64,
 }
 
 /// Result of [`largest_eigenpairs`].
@@ -70,34 +73,113 @@ fn pseudo_random(n: usize, seed: u64) -> impl Iterator<Item = f64> {
 
 /// Orthogonalize the columns of `w` against the (orthonormal) columns of `v`,
 /// twice, accumulating the coefficients into `h` (`v.ncols() x w.ncols()`).
-fn block_cgs2(v: MatRef<'_, f64>, mut w: MatMut<'_, f64>, mut h: MatMut<'_, f64>, par: Par) {
-    if v.ncols() == 0 {
-        h.fill(0.0);
-        return;
+/// Rows per task in the tall-skinny products below.
+const CHUNK: usize = 4096;
+
+/// `h = v^T w`, split over row chunks in parallel. faer runs this shape (a long
+/// inner dimension, a narrow output) on one thread; the chunked form was 1.8
+/// times faster here at 52,000 x 200 times 52,000 x 8.
+fn at_b(v: MatRef<'_, f64>, w: MatRef<'_, f64>, mut h: MatMut<'_, f64>) {
+    use rayon::prelude::*;
+    let n = v.nrows();
+    let parts: Vec<Mat<f64>> = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let (r0, r1) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+            let mut part = Mat::<f64>::zeros(v.ncols(), w.ncols());
+            matmul(
+                part.as_mut(),
+                Accum::Replace,
+                v.get(r0..r1, ..).transpose(),
+                w.get(r0..r1, ..),
+                1.0,
+                Par::Seq,
+            );
+            part
+        })
+        .collect();
+    h.fill(0.0);
+    for p in parts {
+        h += p;
     }
+}
+
+/// `w -= v h`, split over row chunks in parallel (1.6 times faster than faer's
+/// own parallel product for this shape here).
+fn sub_a_b(mut w: MatMut<'_, f64>, v: MatRef<'_, f64>, h: MatRef<'_, f64>) {
+    use rayon::prelude::*;
+    let mut chunks = Vec::new();
+    let mut rest = w.rb_mut();
+    let mut r0 = 0;
+    while rest.nrows() > 0 {
+        let len = CHUNK.min(rest.nrows());
+        let (head, tail) = rest.split_at_row_mut(len);
+        chunks.push((r0, head));
+        rest = tail;
+        r0 += len;
+    }
+    chunks.into_par_iter().for_each(|(r0, part)| {
+        let r1 = r0 + part.nrows();
+        matmul(part, Accum::Add, v.get(r0..r1, ..), h, -1.0, Par::Seq);
+    });
+}
+
+/// A second Gram-Schmidt pass runs when the first left less than this fraction
+/// of a column's norm.
+///
+/// Kahan and Parlett's "twice is enough" threshold is 1/sqrt(2), which guarantees
+/// orthogonality to working precision after two passes; on the shift-inverted
+/// Laplacians here it forced a second pass on 48 of 49 block steps. One pass that
+/// keeps a fraction `r` of the norm leaves the new vector orthogonal to the basis
+/// to about `omega / r + eps / r` (with `omega` the basis's own loss), so 0.05
+/// skips most second passes at a bounded cost in orthogonality: k = 100 on TOSCA
+/// david0 took 2.3 s instead of 2.85 s, with the returned vectors orthogonal to
+/// 4e-14. [`crate::spectrum::eigenbasis`] checks the orthogonality of what it
+/// returns, and retries with the strict threshold if the check fails.
+pub const FAST_REORTH_RATIO: f64 = 0.05;
+
+/// The strict "twice is enough" threshold.
+pub const STRICT_REORTH_RATIO: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+/// A column that keeps less than this fraction of its norm after
+/// orthogonalization is numerically in the span of the basis: what is left is
+/// rounding noise, and it is replaced by a fresh direction.
+const DEPENDENT_RATIO: f64 = 1e-6;
+
+/// Orthogonalize the columns of `w` against the (orthonormal) columns of `v`,
+/// accumulating the coefficients into `h` (`v.ncols() x w.ncols()`), with a second
+/// pass when a column kept less than `reorth` of its norm. Returns, per column,
+/// the fraction of its norm that is left.
+fn block_cgs2(
+    v: MatRef<'_, f64>,
+    mut w: MatMut<'_, f64>,
+    mut h: MatMut<'_, f64>,
+    reorth: f64,
+) -> Vec<f64> {
     let norms =
         |w: MatRef<'_, f64>| -> Vec<f64> { (0..w.ncols()).map(|j| w.col(j).norm_l2()).collect() };
     let before = norms(w.rb());
-    matmul(h.rb_mut(), Accum::Replace, v.transpose(), w.rb(), 1.0, par);
-    matmul(w.rb_mut(), Accum::Add, v, h.rb(), -1.0, par);
-    // Second pass only where the first one cancelled much of a column (the
-    // "twice is enough" criterion of Kahan and Parlett, threshold 1/sqrt(2)).
+    if v.ncols() == 0 {
+        h.fill(0.0);
+        return vec![1.0; w.ncols()];
+    }
+    at_b(v, w.rb(), h.rb_mut());
+    sub_a_b(w.rb_mut(), v, h.rb());
     let after = norms(w.rb());
-    if before
-        .iter()
-        .zip(&after)
-        .all(|(b, a)| *a >= std::f64::consts::FRAC_1_SQRT_2 * b)
-    {
-        return;
+    let ratio = |a: &[f64]| -> Vec<f64> {
+        a.iter()
+            .zip(&before)
+            .map(|(a, b)| if *b > 0.0 { a / b } else { 0.0 })
+            .collect()
+    };
+    if ratio(&after).iter().all(|&r| r >= reorth) {
+        return ratio(&after);
     }
     let mut h2 = Mat::<f64>::zeros(v.ncols(), w.ncols());
-    matmul(h2.as_mut(), Accum::Replace, v.transpose(), w.rb(), 1.0, par);
-    matmul(w.rb_mut(), Accum::Add, v, h2.as_ref(), -1.0, par);
-    for j in 0..h.ncols() {
-        for i in 0..h.nrows() {
-            h[(i, j)] += h2[(i, j)];
-        }
-    }
+    at_b(v, w.rb(), h2.as_mut());
+    sub_a_b(w.rb_mut(), v, h2.as_ref());
+    h += &h2;
+    ratio(&norms(w.rb()))
 }
 
 use faer::reborrow::{Reborrow, ReborrowMut};
@@ -111,8 +193,8 @@ fn orthonormalize_block(
     v: MatRef<'_, f64>,
     mut w: MatMut<'_, f64>,
     mut r: MatMut<'_, f64>,
+    kept: &[f64],
     seed: &mut u64,
-    par: Par,
 ) {
     let b = w.ncols();
     let n = w.nrows();
@@ -128,7 +210,9 @@ fn orthonormalize_block(
             }
         }
         let nrm = w.rb().col(c).norm_l2();
-        if nrm > 1e-10 * before && nrm > 0.0 {
+        let total =
+            kept.get(c).copied().unwrap_or(1.0) * if before > 0.0 { nrm / before } else { 0.0 };
+        if total >= DEPENDENT_RATIO && nrm > 0.0 {
             r[(c, c)] = nrm;
             let mut col = w.rb_mut().col_mut(c);
             col *= faer::Scale(1.0 / nrm);
@@ -144,9 +228,14 @@ fn orthonormalize_block(
             }
             op.project(fresh.as_mut());
             let mut hh = Mat::<f64>::zeros(v.ncols(), 1);
-            block_cgs2(v, fresh.as_mut(), hh.as_mut(), par);
+            block_cgs2(v, fresh.as_mut(), hh.as_mut(), STRICT_REORTH_RATIO);
             let mut hh = Mat::<f64>::zeros(c, 1);
-            block_cgs2(w.rb().get(.., 0..c), fresh.as_mut(), hh.as_mut(), par);
+            block_cgs2(
+                w.rb().get(.., 0..c),
+                fresh.as_mut(),
+                hh.as_mut(),
+                STRICT_REORTH_RATIO,
+            );
             let nf = fresh.as_ref().col(0).norm_l2();
             let mut col = w.rb_mut().col_mut(c);
             col.copy_from(fresh.as_ref().col(0));
@@ -194,7 +283,7 @@ pub fn largest_eigenpairs(
         op.project(x.rb_mut());
         let mut r = Mat::<f64>::zeros(b, b);
         let empty = Mat::<f64>::zeros(n, 0);
-        orthonormalize_block(op, empty.as_ref(), x, r.as_mut(), &mut seed, par);
+        orthonormalize_block(op, empty.as_ref(), x, r.as_mut(), &[], &mut seed);
     }
     let mut cur = b; // columns of V filled
     let mut matvecs = 0usize;
@@ -209,7 +298,12 @@ pub fn largest_eigenpairs(
             matvecs += b;
             op.project(w.as_mut());
             let mut h = Mat::<f64>::zeros(cur, b);
-            block_cgs2(v.as_ref().get(.., 0..cur), w.as_mut(), h.as_mut(), par);
+            let kept = block_cgs2(
+                v.as_ref().get(.., 0..cur),
+                w.as_mut(),
+                h.as_mut(),
+                params.reorth,
+            );
             for i in 0..cur {
                 for j in 0..b {
                     t[(i, c0 + j)] = h[(i, j)];
@@ -221,8 +315,8 @@ pub fn largest_eigenpairs(
                 v.as_ref().get(.., 0..cur),
                 w.as_mut(),
                 r.as_mut(),
+                &kept,
                 &mut seed,
-                par,
             );
             if cur == m {
                 v.as_mut().get_mut(.., m..m + b).copy_from(w.as_ref());
@@ -355,24 +449,37 @@ mod tests {
             }
         }
         let op = Diag(d.clone());
-        let p = LanczosParams {
-            block: 4,
-            max_basis: 48,
-            tolerance: 1e-10,
-            max_restarts: 200,
-        };
-        let res = largest_eigenpairs(&op, 16, &p).unwrap();
-        let mut want = d.clone();
-        want.sort_by(|a, b| b.total_cmp(a));
-        for (g, w) in res.values.iter().zip(&want) {
-            assert!((g - w).abs() < 1e-9, "{g} vs {w}");
-        }
-        // Orthonormal Ritz vectors.
-        let g = res.vectors.transpose() * &res.vectors;
-        for i in 0..16 {
-            for j in 0..16 {
-                let want = if i == j { 1.0 } else { 0.0 };
-                assert!((g[(i, j)] - want).abs() < 1e-10);
+        for reorth in [STRICT_REORTH_RATIO, FAST_REORTH_RATIO] {
+            let p = LanczosParams {
+                block: 4,
+                max_basis: 48,
+                tolerance: 1e-10,
+                max_restarts: 200,
+                reorth,
+            };
+            // The fast reorthogonalization may give up on such exact
+            // multiplicities (spectrum.rs then retries strictly), but it must
+            // never return wrong pairs.
+            let res = match largest_eigenpairs(&op, 16, &p) {
+                Ok(r) => r,
+                Err(e) if reorth == FAST_REORTH_RATIO => {
+                    assert!(matches!(e, MeshError::NotConverged { .. }));
+                    continue;
+                }
+                Err(e) => panic!("{e}"),
+            };
+            let mut want = d.clone();
+            want.sort_by(|a, b| b.total_cmp(a));
+            for (g, w) in res.values.iter().zip(&want) {
+                assert!((g - w).abs() < 1e-9, "{g} vs {w}");
+            }
+            // Orthonormal Ritz vectors.
+            let g = res.vectors.transpose() * &res.vectors;
+            for i in 0..16 {
+                for j in 0..16 {
+                    let want = if i == j { 1.0 } else { 0.0 };
+                    assert!((g[(i, j)] - want).abs() < 1e-10);
+                }
             }
         }
     }

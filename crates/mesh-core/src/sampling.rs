@@ -104,12 +104,13 @@ pub fn farthest_point_sampling(
         }
         distance[next as usize] = 0.0;
         nearest[next as usize] = s as u32;
-        let (far, r) = distance
-            .iter()
-            .enumerate()
-            .fold((0usize, f64::NEG_INFINITY), |best, (v, &d)| {
-                if d > best.1 { (v, d) } else { best }
-            });
+        let (far, r) =
+            distance
+                .iter()
+                .enumerate()
+                .fold((0usize, f64::NEG_INFINITY), |best, (v, &d)| {
+                    if d > best.1 { (v, d) } else { best }
+                });
         radius.push(r);
         next = far as u32;
     }

@@ -22,7 +22,8 @@
 //! the original pencil: its backward error
 //! `||L x - lambda M x||_{M^-1} / ||M^-1/2 L M^-1/2||` (the norm bounded by
 //! Gershgorin's theorem) must be below [`SpectrumParams::tolerance`], or
-//! [`MeshError::NotConverged`] is returned. Eigenvectors are `M`-orthonormal.
+//! [`MeshError::NotConverged`] is returned; so must the largest entry of
+//! `X^T M X - I`, so that eigenvectors are `M`-orthonormal to that tolerance.
 //!
 //! Cost: one sparse Cholesky factorization of the `n x n` Laplacian plus, per
 //! Lanczos step, one pair of triangular solves and an orthogonalization against the
@@ -30,7 +31,9 @@
 
 use crate::cholesky::Cholesky;
 use crate::error::{MeshError, Result};
-use crate::lanczos::{LanczosParams, SymmetricOperator, largest_eigenpairs};
+use crate::lanczos::{
+    FAST_REORTH_RATIO, LanczosParams, STRICT_REORTH_RATIO, SymmetricOperator, largest_eigenpairs,
+};
 use crate::laplacian::Operator;
 use faer::reborrow::ReborrowMut;
 use faer::{Mat, MatMut, MatRef, Side};
@@ -101,6 +104,8 @@ pub struct Eigenbasis {
     pub vectors: Mat<f64>,
     /// Largest backward error over the returned pairs.
     pub max_residual: f64,
+    /// `max_ij |x_i^T M x_j - delta_ij|` over the returned vectors.
+    pub orthogonality_error: f64,
     /// The solver used.
     pub solver: Solver,
 }
@@ -173,18 +178,48 @@ pub fn eigenbasis(op: &Operator, params: &SpectrumParams) -> Result<Eigenbasis> 
         vals.push(values[i]);
     }
     let max_residual = max_relative_residual(op, &vals, all.as_ref());
-    if max_residual.is_nan() || max_residual > params.tolerance {
+    let orthogonality_error = m_orthogonality_error(op, all.as_ref());
+    let worst = max_residual.max(orthogonality_error);
+    if worst.is_nan() || worst > params.tolerance {
         return Err(MeshError::NotConverged {
             iterations: params.max_restarts,
-            residual: max_residual,
+            residual: worst,
         });
     }
     Ok(Eigenbasis {
         values: vals,
         vectors: all,
         max_residual,
+        orthogonality_error,
         solver,
     })
+}
+
+/// `max_ij |y_i^T y_j - delta_ij|`.
+fn orthogonality_error(y: MatRef<'_, f64>) -> f64 {
+    let g = y.transpose() * y;
+    let mut worst = 0.0f64;
+    for j in 0..g.ncols() {
+        for i in 0..g.nrows() {
+            let want = if i == j { 1.0 } else { 0.0 };
+            worst = worst.max((g[(i, j)] - want).abs());
+        }
+    }
+    if worst.is_nan() { f64::INFINITY } else { worst }
+}
+
+/// `max_ij |x_i^T M x_j - delta_ij|`.
+fn m_orthogonality_error(op: &Operator, x: MatRef<'_, f64>) -> f64 {
+    let mx = Mat::<f64>::from_fn(x.nrows(), x.ncols(), |i, j| op.mass[i] * x[(i, j)]);
+    let g = x.transpose() * &mx;
+    let mut worst = 0.0f64;
+    for j in 0..g.ncols() {
+        for i in 0..g.nrows() {
+            let want = if i == j { 1.0 } else { 0.0 };
+            worst = worst.max((g[(i, j)] - want).abs());
+        }
+    }
+    if worst.is_nan() { f64::INFINITY } else { worst }
 }
 
 /// Gershgorin bound on the largest eigenvalue of `M^-1/2 L M^-1/2`:
@@ -309,6 +344,7 @@ fn lanczos_params(kk: usize, params: &SpectrumParams) -> LanczosParams {
         max_basis: (2 * kk).max(kk + 4 * block),
         tolerance: 1e-8,
         max_restarts: params.max_restarts,
+        reorth: FAST_REORTH_RATIO,
     }
 }
 
@@ -354,7 +390,20 @@ fn shift_invert(op: &Operator, kk: usize, params: &SpectrumParams) -> Result<(Ve
         sqrt_m,
         null_y,
     };
-    let res = largest_eigenpairs(&a, kk, &lanczos_params(kk, params))?;
+    // The fast reorthogonalization first, with few restarts; if it does not
+    // converge or loses orthogonality, the strict one.
+    let fast = LanczosParams {
+        max_restarts: params.max_restarts.min(20),
+        ..lanczos_params(kk, params)
+    };
+    let strict = LanczosParams {
+        reorth: STRICT_REORTH_RATIO,
+        ..lanczos_params(kk, params)
+    };
+    let res = match largest_eigenpairs(&a, kk, &fast) {
+        Ok(r) if orthogonality_error(r.vectors.as_ref()) <= 1e-10 => r,
+        _ => largest_eigenpairs(&a, kk, &strict)?,
+    };
     // lambda = 1/theta - s, x = M^-1/2 y.
     let vals: Vec<f64> = res.values.iter().map(|t| 1.0 / t - s).collect();
     let mut y = res.vectors;

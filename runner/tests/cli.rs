@@ -1,0 +1,103 @@
+//! The runner's command-line contract: JSON on success, one line and exit code 2
+//! on bad input.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn runner() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_runner"))
+}
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../fixtures")
+        .join(name)
+}
+
+#[test]
+fn mesh_info_reports_the_octahedron() {
+    let out = runner()
+        .arg("mesh-info")
+        .arg(fixture("octahedron.off"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["vertices"], 6);
+    assert_eq!(v["faces"], 8);
+    assert_eq!(v["edges"], 12);
+    assert_eq!(v["components"], 1);
+    assert_eq!(v["boundary_loops"], 0);
+    assert_eq!(v["genus"], 0);
+    assert_eq!(v["manifold"], true);
+    assert_eq!(v["degenerate_faces"], 0);
+    let area = v["area"].as_f64().unwrap();
+    assert!((area - 4.0 * 3f64.sqrt()).abs() < 1e-12);
+    assert!((v["mean_edge_length"].as_f64().unwrap() - 2f64.sqrt()).abs() < 1e-12);
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line() {
+    for name in [
+        "bad/nan_coordinate.off",
+        "bad/truncated_faces.off",
+        "bad/binary_garbage.off",
+        "missing.off",
+    ] {
+        let out = runner()
+            .arg("mesh-info")
+            .arg(fixture(name))
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{name}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim_end().lines().count(), 1, "{name}: {err}");
+        assert!(err.starts_with("error: "), "{name}: {err}");
+        assert!(
+            err.contains(name.trim_start_matches("bad/")),
+            "{name}: {err}"
+        );
+        assert!(out.stdout.is_empty());
+    }
+}
+
+#[test]
+fn spectrum_of_the_octahedron() {
+    let out = runner()
+        .args(["spectrum", "--k", "4", "--laplacian", "cotan"])
+        .arg(fixture("octahedron.off"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ev: Vec<f64> = v["eigenvalues"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(ev.len(), 4);
+    assert_eq!(ev[0], 0.0);
+    // The octahedron's symmetry gives a triple first eigenvalue.
+    assert!(
+        (ev[1] - ev[3]).abs() < 1e-9 * ev[1] && ev[1] > 0.0,
+        "{ev:?}"
+    );
+    assert!(v["max_residual"].as_f64().unwrap() < 1e-8);
+    // Too many eigenpairs for 6 vertices: a clear error.
+    let out = runner()
+        .args(["spectrum", "--k", "7"])
+        .arg(fixture("octahedron.off"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("7 eigenpairs requested from a mesh of 6 vertices"),
+        "{err}"
+    );
+}
