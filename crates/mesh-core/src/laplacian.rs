@@ -79,6 +79,23 @@ pub struct Operator {
 }
 
 impl Operator {
+    /// An operator whose null space is spanned by the constant vector of each
+    /// connected component.
+    fn with_constant_null_space(
+        kind: LaplacianKind,
+        topo: &Topology,
+        stiffness: SparseMatrix,
+        mass: Vec<f64>,
+    ) -> Self {
+        let null_space = null_space(topo, &mass, |_| 1.0);
+        Self {
+            kind,
+            stiffness,
+            mass,
+            null_space,
+        }
+    }
+
     /// Number of rows.
     pub fn n(&self) -> usize {
         self.mass.len()
@@ -260,13 +277,9 @@ pub fn laplacian(mesh: &TriMesh, topo: &Topology, kind: LaplacianKind) -> Result
             }
             let w = cotan_edge_weights(mesh, topo);
             let stiffness = assemble(topo, n, &w);
-            let null_space = null_space(topo, &mass, |_| 1.0);
-            Ok(Operator {
-                kind,
-                stiffness,
-                mass,
-                null_space,
-            })
+            Ok(Operator::with_constant_null_space(
+                kind, topo, stiffness, mass,
+            ))
         }
         LaplacianKind::Graph | LaplacianKind::GraphNormalized => {
             let (w, _) = gaussian_edge_weights(mesh, topo, None)?;
@@ -285,15 +298,9 @@ pub fn graph_operator(
     let mass = vec![1.0; n];
     let mut stiffness = assemble(topo, n, edge_w);
     match kind {
-        LaplacianKind::Graph => {
-            let null_space = null_space(topo, &mass, |_| 1.0);
-            Ok(Operator {
-                kind,
-                stiffness,
-                mass,
-                null_space,
-            })
-        }
+        LaplacianKind::Graph => Ok(Operator::with_constant_null_space(
+            kind, topo, stiffness, mass,
+        )),
         LaplacianKind::GraphNormalized => {
             let mut degree = vec![0.0; n];
             for (e, ab) in topo.edges.iter().enumerate() {

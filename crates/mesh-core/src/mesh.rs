@@ -183,13 +183,7 @@ impl TriMesh {
         (0..self.n_faces())
             .map(|f| {
                 let [a, b, c] = self.face_corners(f);
-                let n = geometry::cross(geometry::sub(b, a), geometry::sub(c, a));
-                let l = geometry::norm(n);
-                if l > 0.0 {
-                    geometry::scale(n, 1.0 / l)
-                } else {
-                    [0.0; 3]
-                }
+                unit_or_zero(geometry::cross(geometry::sub(b, a), geometry::sub(c, a)))
             })
             .collect()
     }
@@ -205,16 +199,7 @@ impl TriMesh {
                 acc[v as usize] = geometry::add(acc[v as usize], n);
             }
         }
-        acc.into_iter()
-            .map(|n| {
-                let l = geometry::norm(n);
-                if l > 0.0 {
-                    geometry::scale(n, 1.0 / l)
-                } else {
-                    [0.0; 3]
-                }
-            })
-            .collect()
+        acc.into_iter().map(unit_or_zero).collect()
     }
 
     /// Total surface area.
@@ -270,6 +255,16 @@ impl TriMesh {
     /// The mesh's topology (edges, adjacency, boundary, components).
     pub fn topology(&self) -> Topology {
         Topology::new(self)
+    }
+}
+
+/// `n / |n|`, or zero for the zero vector.
+fn unit_or_zero(n: Vec3) -> Vec3 {
+    let l = geometry::norm(n);
+    if l > 0.0 {
+        geometry::scale(n, 1.0 / l)
+    } else {
+        [0.0; 3]
     }
 }
 

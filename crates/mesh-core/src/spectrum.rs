@@ -195,31 +195,31 @@ pub fn eigenbasis(op: &Operator, params: &SpectrumParams) -> Result<Eigenbasis> 
     })
 }
 
-/// `max_ij |y_i^T y_j - delta_ij|`.
-fn orthogonality_error(y: MatRef<'_, f64>) -> f64 {
-    let g = y.transpose() * y;
+/// `max_ij |G_ij - delta_ij|` of a Gram matrix (infinite if any entry is NaN).
+fn identity_error(g: MatRef<'_, f64>) -> f64 {
     let mut worst = 0.0f64;
     for j in 0..g.ncols() {
         for i in 0..g.nrows() {
             let want = if i == j { 1.0 } else { 0.0 };
-            worst = worst.max((g[(i, j)] - want).abs());
+            let e = (g[(i, j)] - want).abs();
+            if e.is_nan() {
+                return f64::INFINITY;
+            }
+            worst = worst.max(e);
         }
     }
-    if worst.is_nan() { f64::INFINITY } else { worst }
+    worst
+}
+
+/// `max_ij |y_i^T y_j - delta_ij|`.
+fn orthogonality_error(y: MatRef<'_, f64>) -> f64 {
+    identity_error((y.transpose() * y).as_ref())
 }
 
 /// `max_ij |x_i^T M x_j - delta_ij|`.
 fn m_orthogonality_error(op: &Operator, x: MatRef<'_, f64>) -> f64 {
     let mx = Mat::<f64>::from_fn(x.nrows(), x.ncols(), |i, j| op.mass[i] * x[(i, j)]);
-    let g = x.transpose() * &mx;
-    let mut worst = 0.0f64;
-    for j in 0..g.ncols() {
-        for i in 0..g.nrows() {
-            let want = if i == j { 1.0 } else { 0.0 };
-            worst = worst.max((g[(i, j)] - want).abs());
-        }
-    }
-    if worst.is_nan() { f64::INFINITY } else { worst }
+    identity_error((x.transpose() * &mx).as_ref())
 }
 
 /// Gershgorin bound on the largest eigenvalue of `M^-1/2 L M^-1/2`:

@@ -1,0 +1,96 @@
+//! Shortest paths along the edges of the mesh (Dijkstra 1959).
+//!
+//! An upper bound on the geodesic distance (paths are restricted to edges), exact
+//! for distances measured along the edge graph. Cost `O(E log V)` per source with
+//! a binary heap; no setup beyond the edge lengths.
+
+use crate::source::{Source, seeds};
+use mesh_core::{MeshError, Result, Topology, TriMesh, geometry};
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// A heap entry: tentative distance and vertex, smallest distance first.
+#[derive(Clone, Copy, PartialEq)]
+pub(crate) struct Entry(pub f64, pub u32);
+impl Eq for Entry {}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Entry {
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+    }
+}
+
+/// Dijkstra distances on the edge graph of one mesh.
+#[derive(Clone, Debug)]
+pub struct Dijkstra {
+    offsets: Vec<u32>,
+    neighbors: Vec<u32>,
+    lengths: Vec<f64>,
+    mesh: TriMesh,
+}
+
+impl Dijkstra {
+    /// Prepare the edge graph of `mesh`.
+    pub fn new(mesh: &TriMesh, topo: &Topology) -> Self {
+        let p = mesh.positions();
+        let nb = &topo.vertex_neighbors;
+        let mut lengths = Vec::with_capacity(nb.len());
+        for v in 0..nb.rows() {
+            for &w in nb.row(v) {
+                lengths.push(geometry::dist(p[v], p[w as usize]));
+            }
+        }
+        Self {
+            offsets: nb.offsets().to_vec(),
+            neighbors: nb.items().to_vec(),
+            lengths,
+            mesh: mesh.clone(),
+        }
+    }
+
+    /// Number of vertices.
+    pub fn n_vertices(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// Distances from the nearest of `sources` to every vertex (infinite where
+    /// unreachable).
+    pub fn distances(&self, sources: &[Source], out: &mut [f64]) -> Result<()> {
+        let n = self.offsets.len() - 1;
+        if out.len() != n {
+            return Err(MeshError::SizeMismatch {
+                reason: format!("output of length {} for {n} vertices", out.len()),
+            });
+        }
+        out.fill(f64::INFINITY);
+        let mut heap = BinaryHeap::new();
+        for (v, d) in seeds(&self.mesh, sources)? {
+            if d < out[v as usize] {
+                out[v as usize] = d;
+                heap.push(Entry(d, v));
+            }
+        }
+        while let Some(Entry(d, v)) = heap.pop() {
+            if d > out[v as usize] {
+                continue;
+            }
+            let (s, e) = (
+                self.offsets[v as usize] as usize,
+                self.offsets[v as usize + 1] as usize,
+            );
+            for i in s..e {
+                let w = self.neighbors[i];
+                let nd = d + self.lengths[i];
+                if nd < out[w as usize] {
+                    out[w as usize] = nd;
+                    heap.push(Entry(nd, w));
+                }
+            }
+        }
+        Ok(())
+    }
+}

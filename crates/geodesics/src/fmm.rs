@@ -1,0 +1,257 @@
+//! Fast marching on triangulated surfaces (Kimmel & Sethian 1998).
+//!
+//! The front grows from the sources in order of distance (a binary heap of
+//! trial vertices). When a vertex `v` is accepted, each triangle `(v, u, c)` with
+//! `c` not yet accepted updates `c`: if `u` is accepted too, from both known
+//! values, else along the edge `vc`.
+//!
+//! The two-value update unfolds the triangle into the plane and treats the
+//! front as coming from a virtual point source `S` with `|S A| = T_A` and
+//! `|S B| = T_B`, on the far side of the edge `AB` from `C`; then
+//! `T_C = |S C|` when the segment `S C` crosses the edge `AB` inside the
+//! triangle. This is exact on flat meshes for a point source and first-order
+//! accurate on curved ones. Where the segment passes outside `AB` (the front
+//! arrives from outside the triangle, as it does at obtuse angles) the update
+//! falls back to the edge values `T_A + |AC|`, `T_B + |BC|`, and then, as
+//! Kimmel and Sethian do for obtuse triangles, the triangle is unfolded across
+//! the edge opposite `C` to find an accepted vertex `D` inside the angle at `C`,
+//! which gives the two virtual triangles `(C; A, D)` and `(C; D, B)`.
+//!
+//! Cost per source: `O(V log V)`; setup: the per-face edge lengths.
+
+use crate::dijkstra::Entry;
+use crate::source::{Source, seeds};
+use mesh_core::{FaceId, MeshError, Result, Topology, TriMesh, geometry};
+use std::collections::BinaryHeap;
+
+/// Fast marching on one mesh.
+#[derive(Clone, Debug)]
+pub struct FastMarching {
+    faces: Vec<[u32; 3]>,
+    /// `len[f][k]`: length of the edge opposite corner `k` of face `f`.
+    len: Vec<[f64; 3]>,
+    vf_off: Vec<u32>,
+    vf: Vec<u32>,
+    /// Face across the edge opposite corner `k` (`u32::MAX` if none).
+    across: Vec<[u32; 3]>,
+    mesh: TriMesh,
+}
+
+impl FastMarching {
+    /// Prepare `mesh`.
+    pub fn new(mesh: &TriMesh, topo: &Topology) -> Self {
+        let faces = mesh.faces().to_vec();
+        let len = (0..faces.len())
+            .map(|f| {
+                let c = mesh.face_corners(f);
+                [
+                    geometry::dist(c[1], c[2]),
+                    geometry::dist(c[2], c[0]),
+                    geometry::dist(c[0], c[1]),
+                ]
+            })
+            .collect();
+        // Edge k of a face (corners k, k+1) is opposite corner k+2.
+        let across = (0..faces.len())
+            .map(|f| {
+                let mut a = [u32::MAX; 3];
+                for k in 0..3 {
+                    if let Some(g) = topo.face_neighbor(FaceId(f as u32), k) {
+                        a[(k + 2) % 3] = g.0;
+                    }
+                }
+                a
+            })
+            .collect();
+        Self {
+            faces,
+            len,
+            vf_off: topo.vertex_faces.offsets().to_vec(),
+            vf: topo.vertex_faces.items().to_vec(),
+            across,
+            mesh: mesh.clone(),
+        }
+    }
+
+    /// Number of vertices.
+    pub fn n_vertices(&self) -> usize {
+        self.vf_off.len() - 1
+    }
+
+    /// Distances from the nearest of `sources` to every vertex (infinite where
+    /// unreachable).
+    pub fn distances(&self, sources: &[Source], out: &mut [f64]) -> Result<()> {
+        let n = self.n_vertices();
+        if out.len() != n {
+            return Err(MeshError::SizeMismatch {
+                reason: format!("output of length {} for {n} vertices", out.len()),
+            });
+        }
+        out.fill(f64::INFINITY);
+        let mut alive = vec![false; n];
+        let mut heap = BinaryHeap::new();
+        for (v, d) in seeds(&self.mesh, sources)? {
+            if d < out[v as usize] {
+                out[v as usize] = d;
+                heap.push(Entry(d, v));
+            }
+        }
+        while let Some(Entry(d, v)) = heap.pop() {
+            let vu = v as usize;
+            if alive[vu] || d > out[vu] {
+                continue;
+            }
+            alive[vu] = true;
+            for &f in &self.vf[self.vf_off[vu] as usize..self.vf_off[vu + 1] as usize] {
+                let t = self.faces[f as usize];
+                let kv = (0..3).position(|k| t[k] == v).unwrap_or(0);
+                for step in [1, 2] {
+                    let kc = (kv + step) % 3;
+                    let c = t[kc] as usize;
+                    if alive[c] {
+                        continue;
+                    }
+                    let ku = 3 - kv - kc;
+                    let u = t[ku] as usize;
+                    let cand = if alive[u] {
+                        self.update(f as usize, kc, out)
+                    } else {
+                        // Edge update: the edge vc is opposite corner ku.
+                        out[vu] + self.len[f as usize][ku]
+                    };
+                    if cand < out[c] {
+                        out[c] = cand;
+                        heap.push(Entry(cand, c as u32));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The value at corner `kc` of face `f` from its two other (accepted) corners.
+    fn update(&self, f: usize, kc: usize, t: &[f64]) -> f64 {
+        let tri = self.faces[f];
+        let (ka, kb) = ((kc + 1) % 3, (kc + 2) % 3);
+        let (a, b) = (tri[ka] as usize, tri[kb] as usize);
+        let l = self.len[f];
+        // |AB| = len opposite C, |AC| = len opposite B, |BC| = len opposite A.
+        let (ab, ac, bc) = (l[kc], l[kb], l[ka]);
+        let edge = (t[a] + ac).min(t[b] + bc);
+        // C in the plane with A = (0, 0), B = (ab, 0), C above the axis.
+        let cx = (ac * ac - bc * bc + ab * ab) / (2.0 * ab);
+        let cy = (ac * ac - cx * cx).max(0.0).sqrt();
+        match point_source(t[a], t[b], ab, cx, cy) {
+            Some(v) => v.min(edge),
+            None => {
+                // Obtuse at C, or the front arrives from outside: unfold across AB.
+                match self.unfolded(f, kc, cx, cy, t) {
+                    Some(v) => v.min(edge),
+                    None => edge,
+                }
+            }
+        }
+    }
+
+    /// Kimmel-Sethian unfolding: the face across the edge AB opposite C, laid in
+    /// C's plane; if its far vertex D is accepted and lies inside the angle at C,
+    /// the virtual triangles (C; A, D) and (C; D, B) update C.
+    fn unfolded(&self, f: usize, kc: usize, cx: f64, cy: f64, t: &[f64]) -> Option<f64> {
+        let g = self.across[f][kc];
+        if g == u32::MAX {
+            return None;
+        }
+        let tri = self.faces[f];
+        let (a, b) = (tri[(kc + 1) % 3], tri[(kc + 2) % 3]);
+        let tg = self.faces[g as usize];
+        let kd = (0..3).find(|&k| tg[k] != a && tg[k] != b)?;
+        let d = tg[kd] as usize;
+        if !t[d].is_finite() {
+            return None;
+        }
+        let lg = self.len[g as usize];
+        let ka_g = (0..3).find(|&k| tg[k] == a)?;
+        let kb_g = (0..3).find(|&k| tg[k] == b)?;
+        let ab = lg[kd];
+        let ad = lg[kb_g];
+        let bd = lg[ka_g];
+        // D below the axis AB (the far side from C).
+        let dx = (ad * ad - bd * bd + ab * ab) / (2.0 * ab);
+        let dy = -(ad * ad - dx * dx).max(0.0).sqrt();
+        // D must lie inside the angle ACB, seen from C.
+        let cross = |ux: f64, uy: f64, vx: f64, vy: f64| ux * vy - uy * vx;
+        let (cax, cay) = (-cx, -cy);
+        let (cbx, cby) = (ab - cx, -cy);
+        let (cdx, cdy) = (dx - cx, dy - cy);
+        if cross(cax, cay, cdx, cdy) * cross(cax, cay, cbx, cby) < 0.0
+            || cross(cbx, cby, cdx, cdy) * cross(cbx, cby, cax, cay) < 0.0
+        {
+            return None;
+        }
+        let cd = (cdx * cdx + cdy * cdy).sqrt();
+        let mut best = t[d] + cd;
+        // Virtual triangles (C; A, D) and (C; D, B), each laid with its first
+        // known vertex at the origin and the second on the positive x axis.
+        for (p, q, tp, tq) in [
+            ((0.0, 0.0), (dx, dy), t[a as usize], t[d]),
+            ((dx, dy), (ab, 0.0), t[d], t[b as usize]),
+        ] {
+            let (ex, ey) = (q.0 - p.0, q.1 - p.1);
+            let e = (ex * ex + ey * ey).sqrt();
+            if e <= 0.0 {
+                continue;
+            }
+            let (ux, uy) = (ex / e, ey / e);
+            let (rx, ry) = (cx - p.0, cy - p.1);
+            let lx = rx * ux + ry * uy;
+            let ly = (-rx * uy + ry * ux).abs();
+            if let Some(v) = point_source(tp, tq, e, lx, ly) {
+                best = best.min(v);
+            }
+        }
+        Some(best)
+    }
+}
+
+/// `T_C` from a virtual point source `S` with `|S A| = ta`, `|S B| = tb`, for
+/// `A = (0, 0)`, `B = (ab, 0)`, `C = (cx, cy)` with `cy >= 0` and `S` below the
+/// axis; `None` when no such source exists or the segment `S C` misses `AB`.
+fn point_source(ta: f64, tb: f64, ab: f64, cx: f64, cy: f64) -> Option<f64> {
+    if ab <= 0.0 {
+        return None;
+    }
+    let sx = (ta * ta - tb * tb + ab * ab) / (2.0 * ab);
+    let sy2 = ta * ta - sx * sx;
+    if sy2 < 0.0 {
+        return None;
+    }
+    let sy = -sy2.sqrt();
+    let dy = cy - sy;
+    if dy <= 0.0 {
+        return None;
+    }
+    // Where the segment S C crosses the axis.
+    let x = sx + (cx - sx) * (-sy) / dy;
+    if x < 0.0 || x > ab {
+        return None;
+    }
+    Some(((cx - sx) * (cx - sx) + dy * dy).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn point_source_is_exact_in_the_plane() {
+        // Source at (0.3, -2); A = (0,0), B = (1,0), C = (0.4, 0.8).
+        let s = (0.3f64, -2.0f64);
+        let d = |x: f64, y: f64| ((x - s.0).powi(2) + (y - s.1).powi(2)).sqrt();
+        let got = point_source(d(0.0, 0.0), d(1.0, 0.0), 1.0, 0.4, 0.8).unwrap();
+        assert!((got - d(0.4, 0.8)).abs() < 1e-12);
+        // A source whose ray to C misses AB.
+        let s2 = (-3.0f64, -0.1f64);
+        let d2 = |x: f64, y: f64| ((x - s2.0).powi(2) + (y - s2.1).powi(2)).sqrt();
+        assert!(point_source(d2(0.0, 0.0), d2(1.0, 0.0), 1.0, 0.9, 0.5).is_none());
+    }
+}

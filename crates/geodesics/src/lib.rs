@@ -1,0 +1,312 @@
+//! # geodesics
+//!
+//! Geodesic distances on triangle meshes, three engines behind one interface:
+//!
+//! | engine | what | accuracy | cost per source |
+//! |---|---|---|---|
+//! | [`Dijkstra`] | shortest paths along edges | upper bound, off by the zig-zag of edge paths | `O(E log V)` |
+//! | [`FastMarching`] | Kimmel & Sethian 1998, with unfolding of obtuse triangles | first order; mean relative error 0.56% on dog0, 0.20% on david0 | `O(V log V)` |
+//! | [`HeatMethod`] | Crane, Weischedel & Wardetzky 2013 | not yet within its goal (see its docs) | two sparse solves |
+//!
+//! [`Engine`] wraps any of them; it computes fields from one or several sources
+//! ([`Source`]: vertices or points on faces), streams rows for many sources in
+//! parallel without holding an `N x N` matrix ([`Engine::rows`]), and implements
+//! [`mesh_core::sampling::DistanceField`], so geodesic farthest point sampling is
+//! [`mesh_core::sampling::farthest_point_sampling`] on an engine. [`interpolate`]
+//! reads a field at a surface point, and [`sample_distances`] gives the matrix of
+//! distances among samples that LB and GMDS need.
+
+mod dijkstra;
+mod fmm;
+mod heat;
+mod source;
+
+pub use dijkstra::Dijkstra;
+pub use fmm::FastMarching;
+pub use heat::{HeatMethod, HeatParams};
+pub use source::Source;
+
+use mesh_core::sampling::DistanceField;
+use mesh_core::{MeshError, Result, SurfacePoint, Topology, TriMesh};
+use rayon::prelude::*;
+
+/// Which engine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Edge-graph shortest paths.
+    Dijkstra,
+    /// Fast marching.
+    Fmm,
+    /// The heat method.
+    Heat,
+}
+
+impl Method {
+    /// The name used on command lines.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Dijkstra => "dijkstra",
+            Method::Fmm => "fmm",
+            Method::Heat => "heat",
+        }
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "dijkstra" => Ok(Method::Dijkstra),
+            "fmm" => Ok(Method::Fmm),
+            "heat" => Ok(Method::Heat),
+            _ => Err(format!(
+                "unknown geodesic method `{s}` (expected fmm, heat or dijkstra)"
+            )),
+        }
+    }
+}
+
+/// A geodesic engine prepared for one mesh.
+#[derive(Debug)]
+pub enum Engine {
+    /// Edge-graph shortest paths.
+    Dijkstra(Dijkstra),
+    /// Fast marching.
+    Fmm(FastMarching),
+    /// The heat method.
+    Heat(Box<HeatMethod>),
+}
+
+impl Engine {
+    /// Prepare `method` for `mesh` (the heat method with default parameters).
+    pub fn new(method: Method, mesh: &TriMesh, topo: &Topology) -> Result<Self> {
+        Ok(match method {
+            Method::Dijkstra => Engine::Dijkstra(Dijkstra::new(mesh, topo)),
+            Method::Fmm => Engine::Fmm(FastMarching::new(mesh, topo)),
+            Method::Heat => Engine::Heat(Box::new(HeatMethod::new(
+                mesh,
+                topo,
+                HeatParams::default(),
+            )?)),
+        })
+    }
+
+    /// Number of vertices.
+    pub fn n_vertices(&self) -> usize {
+        match self {
+            Engine::Dijkstra(e) => e.n_vertices(),
+            Engine::Fmm(e) => e.n_vertices(),
+            Engine::Heat(e) => e.n_vertices(),
+        }
+    }
+
+    /// Distances from the nearest of `sources` to every vertex.
+    pub fn distances(&self, sources: &[Source], out: &mut [f64]) -> Result<()> {
+        match self {
+            Engine::Dijkstra(e) => e.distances(sources, out),
+            Engine::Fmm(e) => e.distances(sources, out),
+            Engine::Heat(e) => e.distances(sources, out),
+        }
+    }
+
+    /// One field per source vertex, handed to `sink(i, row)` as it is computed
+    /// (in parallel, in no particular order); at most one row per thread (or per
+    /// heat block of 8) is held at a time.
+    pub fn rows(&self, sources: &[u32], sink: impl Fn(usize, &[f64]) + Sync) -> Result<()> {
+        let n = self.n_vertices();
+        const BLOCK: usize = 8;
+        sources
+            .par_chunks(BLOCK)
+            .enumerate()
+            .try_for_each(|(c, chunk)| -> Result<()> {
+                match self {
+                    Engine::Heat(h) => {
+                        let srcs: Vec<[Source; 1]> =
+                            chunk.iter().map(|&s| [Source::Vertex(s)]).collect();
+                        let refs: Vec<&[Source]> = srcs.iter().map(|s| &s[..]).collect();
+                        let mut rows = vec![vec![0.0; n]; chunk.len()];
+                        let mut outs: Vec<&mut [f64]> =
+                            rows.iter_mut().map(|r| &mut r[..]).collect();
+                        h.distances_batch(&refs, &mut outs)?;
+                        for (i, r) in rows.iter().enumerate() {
+                            sink(c * BLOCK + i, r);
+                        }
+                    }
+                    _ => {
+                        let mut row = vec![0.0; n];
+                        for (i, &s) in chunk.iter().enumerate() {
+                            self.distances(&[Source::Vertex(s)], &mut row)?;
+                            sink(c * BLOCK + i, &row);
+                        }
+                    }
+                }
+                Ok(())
+            })
+    }
+}
+
+impl DistanceField for Engine {
+    fn n_vertices(&self) -> usize {
+        Engine::n_vertices(self)
+    }
+
+    fn distances_from(&self, source: u32, out: &mut [f64]) -> Result<()> {
+        self.distances(&[Source::Vertex(source)], out)
+    }
+}
+
+/// A distance field read at a surface point: the value at a vertex, or the
+/// barycentric interpolation of the corner values on a face.
+pub fn interpolate(mesh: &TriMesh, row: &[f64], p: &SurfacePoint) -> f64 {
+    match *p {
+        SurfacePoint::Vertex(v) => row[v.idx()],
+        SurfacePoint::Face { face, bary } => {
+            let t = mesh.face(face);
+            (0..3).map(|k| bary[k] * row[t[k].idx()]).sum()
+        }
+    }
+}
+
+/// The symmetric matrix of distances among `samples` (row-major, `k x k`),
+/// symmetrized as `(d_ij + d_ji) / 2`.
+pub fn sample_distances(engine: &Engine, samples: &[u32]) -> Result<Vec<f64>> {
+    let k = samples.len();
+    if let Some(&bad) = samples.iter().find(|&&s| s as usize >= engine.n_vertices()) {
+        return Err(MeshError::InvalidParameter {
+            name: "samples",
+            reason: format!(
+                "vertex {bad} out of range ({} vertices)",
+                engine.n_vertices()
+            ),
+        });
+    }
+    let d = std::sync::Mutex::new(vec![0.0; k * k]);
+    engine.rows(samples, |i, row| {
+        let mut d = d.lock().unwrap_or_else(|p| p.into_inner());
+        for (j, &s) in samples.iter().enumerate() {
+            d[i * k + j] = row[s as usize];
+        }
+    })?;
+    let mut d = d.into_inner().unwrap_or_else(|p| p.into_inner());
+    for i in 0..k {
+        d[i * k + i] = 0.0;
+        for j in 0..i {
+            let m = 0.5 * (d[i * k + j] + d[j * k + i]);
+            d[i * k + j] = m;
+            d[j * k + i] = m;
+        }
+    }
+    Ok(d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mesh_core::shapes;
+
+    /// A flat grid: fast marching is exact (point-source updates), Dijkstra an
+    /// upper bound, the heat method within a few percent.
+    #[test]
+    fn flat_grid_against_euclidean_distance() {
+        let g = shapes::grid(40, 40, 0.05);
+        let t = g.topology();
+        let src = 20 * 41 + 20;
+        let p = g.positions();
+        let exact: Vec<f64> = p
+            .iter()
+            .map(|q| mesh_core::geometry::dist(*q, p[src]))
+            .collect();
+        for (m, max_tol, mean_tol) in [
+            (Method::Fmm, 1e-9, 1e-9),
+            (Method::Heat, 0.1, 0.04),
+            (Method::Dijkstra, f64::INFINITY, 0.1),
+        ] {
+            let e = Engine::new(m, &g, &t).unwrap();
+            let mut row = vec![0.0; g.n_vertices()];
+            e.distances(&[Source::Vertex(src as u32)], &mut row)
+                .unwrap();
+            assert_eq!(row[src], 0.0, "{m:?}");
+            let mut mean = 0.0;
+            for v in 0..g.n_vertices() {
+                if v == src {
+                    continue;
+                }
+                let rel = (row[v] - exact[v]) / exact[v];
+                mean += rel.abs() / (g.n_vertices() - 1) as f64;
+                assert!(
+                    rel.abs() <= max_tol,
+                    "{m:?} vertex {v}: {} vs {}",
+                    row[v],
+                    exact[v]
+                );
+                if m == Method::Dijkstra {
+                    assert!(rel >= -1e-12, "Dijkstra is an upper bound");
+                }
+            }
+            assert!(mean <= mean_tol, "{m:?}: mean relative error {mean}");
+        }
+    }
+
+    #[test]
+    fn face_point_sources_and_bad_sources() {
+        let g = shapes::grid(10, 10, 1.0);
+        let t = g.topology();
+        let e = Engine::new(Method::Fmm, &g, &t).unwrap();
+        let face = mesh_core::FaceId(0);
+        let bary = [0.25, 0.25, 0.5];
+        let sp = SurfacePoint::Face { face, bary };
+        let x = sp.position(&g);
+        let mut row = vec![0.0; g.n_vertices()];
+        e.distances(&[Source::Point(sp)], &mut row).unwrap();
+        for (v, q) in g.positions().iter().enumerate() {
+            let ex = mesh_core::geometry::dist(*q, x);
+            // Upper-bound edge updates where the front reaches a vertex before the
+            // triangle its ray crosses is complete: 2.5% at worst on this grid.
+            assert!(
+                (row[v] - ex).abs() <= 0.03 * ex,
+                "vertex {v}: {} vs {ex}",
+                row[v]
+            );
+        }
+        for c in mesh_core::TriMesh::face(&g, face) {
+            // The face's corners start from their straight-line distances.
+            assert_eq!(row[c.idx()], mesh_core::geometry::dist(g.position(c), x));
+        }
+        // Interpolation is exact on linear fields.
+        let xs: Vec<f64> = g.positions().iter().map(|q| 2.0 * q[0] - q[1]).collect();
+        assert!((interpolate(&g, &xs, &sp) - (2.0 * x[0] - x[1])).abs() < 1e-12);
+        assert!(e.distances(&[Source::Vertex(999)], &mut row).is_err());
+        assert!(e.distances(&[], &mut row).is_err());
+        let mut short = vec![0.0; 3];
+        assert!(e.distances(&[Source::Vertex(0)], &mut short).is_err());
+    }
+
+    #[test]
+    fn sample_matrix_is_symmetric_and_matches_rows() {
+        let m = shapes::icosphere(3, 1.0);
+        let t = m.topology();
+        let e = Engine::new(Method::Fmm, &m, &t).unwrap();
+        let s = mesh_core::sampling::farthest_point_sampling(&e, 12, 0).unwrap();
+        let d = sample_distances(&e, &s.samples).unwrap();
+        let k = s.samples.len();
+        for i in 0..k {
+            assert_eq!(d[i * k + i], 0.0);
+            for j in 0..k {
+                assert_eq!(d[i * k + j], d[j * k + i]);
+                // Great-circle distances on the unit sphere are at most pi.
+                assert!(d[i * k + j] <= std::f64::consts::PI * 1.01);
+                for l in 0..k {
+                    // Triangle inequality, up to discretization error.
+                    assert!(d[i * k + j] <= d[i * k + l] + d[l * k + j] + 0.02);
+                }
+            }
+        }
+        // The first two samples of a sphere are antipodal: about pi apart (a
+        // little less on the inscribed polyhedron).
+        assert!(
+            d[1] < std::f64::consts::PI && d[1] > 0.97 * std::f64::consts::PI,
+            "{}",
+            d[1]
+        );
+    }
+}
