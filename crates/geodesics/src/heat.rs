@@ -15,17 +15,21 @@
 //! source: two sparse triangular solve pairs and `O(F)` work; several sources are
 //! solved as one block.
 //!
-//! Known limitation: on the plain cotangent Laplacian the method is not yet as
-//! accurate as it must be. Against exact geodesics its mean relative error at
-//! `c = 1` is 18.8% on SHREC'10 dog0 and 12.4% on TOSCA david0, shrinking to about
-//! 1-3% at `c = 4` on dog0 (the field underestimates far from the source); the
-//! flat-grid test holds it to 4%. An intrinsic Delaunay Laplacian is the usual
-//! remedy and is the next step (issue 3).
+//! The matrices are those of the mesh's intrinsic Delaunay triangulation
+//! ([`mesh_core::intrinsic`]), whose cotangent weights are all non-negative: on
+//! the plain cotangent Laplacian the method was off by 18.8% on SHREC'10 dog0
+//! (mean relative error against exact geodesics, 3 sources), on the intrinsic
+//! Delaunay one by 1.26%. Gradients and divergences are computed in each
+//! intrinsic triangle's own plane, from its edge lengths.
+//!
+//! Known limitation: on TOSCA david0 the error is still 14.8% (2 sources), with
+//! the field underestimated by about 25% beyond a short range from source
+//! 30000; the cause is not found yet (fast marching on the same mesh: 0.20%).
 
 use crate::source::{Source, seeds, vertex_weights};
 use mesh_core::cholesky::Cholesky;
-use mesh_core::laplacian::{LaplacianKind, laplacian};
-use mesh_core::{MeshError, Result, Topology, TriMesh, geometry};
+use mesh_core::intrinsic::{IntrinsicTriangulation, cot_from_lengths};
+use mesh_core::{MeshError, Result, Topology, TriMesh};
 
 /// Parameters of the heat method.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,36 +62,44 @@ impl HeatParams {
 pub struct HeatMethod {
     heat: Cholesky,
     poisson: Cholesky,
+    /// Faces of the intrinsic Delaunay triangulation.
     faces: Vec<[u32; 3]>,
-    /// Per face: `N x e_k / (2 A)` for the edge `e_k` opposite corner `k`, the
-    /// gradient of the hat function of corner `k`.
-    grads: Vec<[[f64; 3]; 3]>,
+    /// Per face, laid out in its own plane: the corners' 2-D positions.
+    corners: Vec<[[f64; 2]; 3]>,
+    /// Per face: the gradient of the hat function of corner `k` (2-D).
+    grads: Vec<[[f64; 2]; 3]>,
     /// Per face: half the cotangent of the angle at corner `k`.
     half_cot: Vec<[f64; 3]>,
-    /// Per face: the corner positions, for the divergence.
-    corners: Vec<[[f64; 3]; 3]>,
     component_of: Vec<u32>,
-    component_size: Vec<usize>,
+    component_area: Vec<f64>,
+    mass: Vec<f64>,
     mesh: TriMesh,
+    /// Edge flips made by the intrinsic Delaunay triangulation.
+    pub flips: usize,
 }
 
 impl HeatMethod {
-    /// Factor the heat and Poisson systems of `mesh`.
+    /// Factor the heat and Poisson systems of `mesh`, on its intrinsic Delaunay
+    /// triangulation.
     pub fn new(mesh: &TriMesh, topo: &Topology, params: HeatParams) -> Result<Self> {
         params.validate()?;
-        let op = laplacian(mesh, topo, LaplacianKind::Cotan)?;
+        let it = IntrinsicTriangulation::delaunay(mesh)?;
+        let (stiffness, mass) = it.cotan_laplacian();
+        if let Some(v) = mass.iter().position(|&m| m.is_nan() || m <= 0.0) {
+            return Err(MeshError::IsolatedVertex { vertex: v });
+        }
         let h = mesh.mean_edge_length();
         let t = params.time_factor * h * h;
         let n = mesh.n_vertices();
-        let mut heat = op.stiffness.clone();
-        let mut poisson = op.stiffness.clone();
+        let mut heat = stiffness.clone();
+        let mut poisson = stiffness.clone();
         let mut ratio = 0.0f64;
         {
-            let (sym, val) = op.stiffness.parts();
+            let (sym, val) = stiffness.parts();
             for j in 0..n {
                 for p in sym.col_ptr()[j]..sym.col_ptr()[j + 1] {
                     if sym.row_idx()[p] == j {
-                        ratio = ratio.max(val[p] / op.mass[j]);
+                        ratio = ratio.max(val[p] / mass[j]);
                     }
                 }
             }
@@ -99,51 +111,59 @@ impl HeatMethod {
                 for p in sym.col_ptr()[j]..sym.col_ptr()[j + 1] {
                     val[p] *= scale;
                     if sym.row_idx()[p] == j {
-                        val[p] += add * op.mass[j];
+                        val[p] += add * mass[j];
                     }
                 }
             }
         }
         let heat = Cholesky::new(&heat)?;
         let poisson = Cholesky::new(&poisson)?;
-        let faces = mesh.faces().to_vec();
-        let mut grads = Vec::with_capacity(faces.len());
-        let mut half_cot = Vec::with_capacity(faces.len());
-        let mut corners = Vec::with_capacity(faces.len());
-        for f in 0..faces.len() {
-            let c = mesh.face_corners(f);
-            let nrm = geometry::cross(geometry::sub(c[1], c[0]), geometry::sub(c[2], c[0]));
-            let a2 = geometry::norm(nrm);
-            let mut g = [[0.0; 3]; 3];
+        let nf = it.faces.len();
+        let mut corners = Vec::with_capacity(nf);
+        let mut grads = Vec::with_capacity(nf);
+        let mut half_cot = Vec::with_capacity(nf);
+        for l in &it.lengths {
+            // p0 = (0, 0), p1 = (|p0 p1|, 0), p2 above the axis.
+            let (l0, l1, l2) = (l[0], l[1], l[2]);
+            let x = if l2 > 0.0 {
+                (l1 * l1 - l0 * l0 + l2 * l2) / (2.0 * l2)
+            } else {
+                0.0
+            };
+            let y = (l1 * l1 - x * x).max(0.0).sqrt();
+            let p = [[0.0, 0.0], [l2, 0.0], [x, y]];
+            let area2 = l2 * y;
+            let mut g = [[0.0; 2]; 3];
             let mut hc = [0.0; 3];
-            if a2 > 0.0 {
-                let unit = geometry::scale(nrm, 1.0 / a2);
+            if area2 > 0.0 {
                 for k in 0..3 {
-                    let e = geometry::sub(c[(k + 2) % 3], c[(k + 1) % 3]);
-                    g[k] = geometry::scale(geometry::cross(unit, e), 1.0 / a2);
-                    hc[k] = 0.5
-                        * geometry::cotangent(c[k], c[(k + 1) % 3], c[(k + 2) % 3]).unwrap_or(0.0);
+                    let (a, b) = (p[(k + 1) % 3], p[(k + 2) % 3]);
+                    // N x e / (2A) with N = +z and e = b - a.
+                    g[k] = [-(b[1] - a[1]) / area2, (b[0] - a[0]) / area2];
+                    hc[k] = 0.5 * cot_from_lengths(l[k], l[(k + 1) % 3], l[(k + 2) % 3]);
                 }
             }
+            corners.push(p);
             grads.push(g);
             half_cot.push(hc);
-            corners.push(c);
         }
         let component_of = topo.component_of().to_vec();
-        let mut component_size = vec![0usize; topo.n_components()];
-        for &c in &component_of {
-            component_size[c as usize] += 1;
+        let mut component_area = vec![0.0; topo.n_components()];
+        for (v, &c) in component_of.iter().enumerate() {
+            component_area[c as usize] += mass[v];
         }
         Ok(Self {
             heat,
             poisson,
-            faces,
+            faces: it.faces,
+            corners,
             grads,
             half_cot,
-            corners,
             component_of,
-            component_size,
+            component_area,
+            mass,
             mesh: mesh.clone(),
+            flips: it.flips,
         })
     }
 
@@ -191,43 +211,49 @@ impl HeatMethod {
         for j in 0..k {
             for (f, t) in self.faces.iter().enumerate() {
                 let g = &self.grads[f];
-                let mut grad = [0.0; 3];
+                let mut grad = [0.0; 2];
                 for c in 0..3 {
-                    grad = geometry::add(grad, geometry::scale(g[c], u[(t[c] as usize, j)]));
+                    let uc = u[(t[c] as usize, j)];
+                    grad[0] += g[c][0] * uc;
+                    grad[1] += g[c][1] * uc;
                 }
-                let l = geometry::norm(grad);
+                let l = (grad[0] * grad[0] + grad[1] * grad[1]).sqrt();
                 if l.is_nan() || l <= 0.0 {
                     continue;
                 }
-                let x = geometry::scale(grad, -1.0 / l);
+                let x = [-grad[0] / l, -grad[1] / l];
+                let dot = |e: [f64; 2]| e[0] * x[0] + e[1] * x[1];
                 let p = &self.corners[f];
                 let hc = &self.half_cot[f];
                 // Integrated divergence at corner c:
                 // 1/2 sum cot(theta_1) (e_1 . X) + cot(theta_2) (e_2 . X).
                 for c in 0..3 {
                     let (c1, c2) = ((c + 1) % 3, (c + 2) % 3);
-                    let e1 = geometry::sub(p[c1], p[c]);
-                    let e2 = geometry::sub(p[c2], p[c]);
-                    div[(t[c] as usize, j)] +=
-                        hc[c2] * geometry::dot(e1, x) + hc[c1] * geometry::dot(e2, x);
+                    let e1 = [p[c1][0] - p[c][0], p[c1][1] - p[c][1]];
+                    let e2 = [p[c2][0] - p[c][0], p[c2][1] - p[c][1]];
+                    div[(t[c] as usize, j)] += hc[c2] * dot(e1) + hc[c1] * dot(e2);
                 }
             }
-            // L phi = -div: project the right-hand side to zero mean per component.
-            let mut sum = vec![0.0; self.component_size.len()];
+            // L phi = -div needs a right-hand side summing to zero on each
+            // component (the range of L). On a mesh with boundary the divergence
+            // sums to the flux through the boundary; spread it over the
+            // component in proportion to area (M 1), as the regularized Neumann
+            // problem would.
+            let mut sum = vec![0.0; self.component_area.len()];
             for v in 0..n {
                 div[(v, j)] = -div[(v, j)];
                 sum[self.component_of[v] as usize] += div[(v, j)];
             }
             for v in 0..n {
                 let c = self.component_of[v] as usize;
-                div[(v, j)] -= sum[c] / self.component_size[c] as f64;
+                div[(v, j)] -= sum[c] * self.mass[v] / self.component_area[c];
             }
         }
         self.poisson.solve_in_place(div.as_mut());
         // Shift: zero at the sources (on each component, the smallest value of
         // phi interpolated at a source).
         for (j, srcs) in sources.iter().enumerate() {
-            let mut shift = vec![f64::INFINITY; self.component_size.len()];
+            let mut shift = vec![f64::INFINITY; self.component_area.len()];
             for src in srcs.iter() {
                 let w = vertex_weights(&self.mesh, src);
                 let c = self.component_of[w[0].0 as usize] as usize;

@@ -1,7 +1,7 @@
 //! Accuracy against the exact polyhedral geodesics (MMP) of
 //! `../shared/data/geodesics-exact`; skipped when the data is absent. The heat
-//! method is not checked here yet: at t = h^2 it is off by 18.8% on dog0 and
-//! 12.4% on david0 (issue 3 is open on it).
+//! method is held to its goal on dog0; on david0 it is not there yet (14.8%,
+//! see the heat module docs), so only fast marching is checked on david0.
 
 #![allow(clippy::unwrap_used)] // test helpers: a failed read is a failed test
 
@@ -33,12 +33,17 @@ fn mean_relative_error(got: &[f64], exact: &[f64]) -> f64 {
     s / k as f64
 }
 
-fn errors(mesh_file: &str, sources: &[u32], prefix: &str) -> Option<Vec<(Method, f64)>> {
+fn errors(
+    mesh_file: &str,
+    sources: &[u32],
+    prefix: &str,
+    methods: &[Method],
+) -> Option<Vec<(Method, f64)>> {
     let d = data()?;
     let m = io::read_mesh(d.join(mesh_file)).unwrap();
     let t = m.topology();
     let mut out = Vec::new();
-    for method in [Method::Fmm, Method::Dijkstra] {
+    for method in methods.iter().copied() {
         let e = Engine::new(method, &m, &t).unwrap();
         let mut total = 0.0;
         for &s in sources {
@@ -60,27 +65,34 @@ fn errors(mesh_file: &str, sources: &[u32], prefix: &str) -> Option<Vec<(Method,
 
 #[test]
 fn dog0_fast_marching_and_heat_are_accurate() {
-    let Some(errs) = errors("shrec10/0002.null.0.off", &[0, 5000, 20000], "dog0") else {
+    let methods = [Method::Fmm, Method::Heat, Method::Dijkstra];
+    let Some(errs) = errors(
+        "shrec10/0002.null.0.off",
+        &[0, 5000, 20000],
+        "dog0",
+        &methods,
+    ) else {
         return;
     };
     for (m, e) in errs {
         match m {
             Method::Fmm => assert!(e <= 0.01, "fmm {e}"),
-            Method::Heat => unreachable!("not measured here yet"),
+            Method::Heat => assert!(e <= 0.025, "heat {e}"),
             Method::Dijkstra => assert!(e > 0.01, "dijkstra {e}"),
         }
     }
 }
 
 #[test]
-fn david0_fast_marching_and_heat_are_accurate() {
-    let Some(errs) = errors("tosca/david0.off", &[0, 30000], "david0") else {
+fn david0_fast_marching_is_accurate() {
+    let methods = [Method::Fmm, Method::Dijkstra];
+    let Some(errs) = errors("tosca/david0.off", &[0, 30000], "david0", &methods) else {
         return;
     };
     for (m, e) in errs {
         match m {
             Method::Fmm => assert!(e <= 0.01, "fmm {e}"),
-            Method::Heat => unreachable!("not measured here yet"),
+            Method::Heat => unreachable!("not checked on david0 yet"),
             Method::Dijkstra => assert!(e > 0.01, "dijkstra {e}"),
         }
     }

@@ -12,7 +12,8 @@
 //!   variant), OBJ, PLY ASCII and binary (ply-rs-bw) and SHREC'10 `.labels`;
 //!   every parse error names the file, the line and what was expected.
 //! - [`laplacian`]: cotangent stiffness with lumped mass, and Gaussian-weighted
-//!   graph Laplacians, unnormalized and normalized, as `(L, M)` pencils.
+//!   graph Laplacians, unnormalized and normalized, as `(L, M)` pencils;
+//!   [`intrinsic`]: the intrinsic Delaunay triangulation and its Laplacian.
 //! - [`spectrum`]: the smallest eigenpairs of `L x = lambda M x` by shift-invert
 //!   block Lanczos ([`lanczos`]) on a sparse Cholesky factorization
 //!   ([`cholesky`]), dense for small meshes, residuals checked.
@@ -30,6 +31,7 @@ pub mod cholesky;
 pub mod error;
 pub mod geometry;
 pub mod ids;
+pub mod intrinsic;
 pub mod io;
 pub mod knn;
 pub mod lanczos;
