@@ -9,22 +9,27 @@
 //!
 //! `t = c h^2` with `h` the mean edge length (`c = 1` by default), so one default
 //! holds at any resolution and under global scaling. Both matrices are factored
-//! once per shape (sparse Cholesky); the Poisson matrix is `L + eps M` with a tiny
-//! `eps` (`1e-10` of the largest `L_ii / M_ii`) and a right-hand side projected to
-//! zero mean on every component, which removes the constant null space. Per
+//! once per shape (sparse Cholesky); in the Poisson matrix one vertex of each
+//! component is pinned (its row and column replaced by the identity) and the
+//! right-hand side is made to sum to zero on every component, which removes the
+//! constant null space exactly. Per
 //! source: two sparse triangular solve pairs and `O(F)` work; several sources are
 //! solved as one block.
 //!
 //! The matrices are those of the mesh's intrinsic Delaunay triangulation
-//! ([`mesh_core::intrinsic`]), whose cotangent weights are all non-negative: on
-//! the plain cotangent Laplacian the method was off by 18.8% on SHREC'10 dog0
-//! (mean relative error against exact geodesics, 3 sources), on the intrinsic
-//! Delaunay one by 1.26%. Gradients and divergences are computed in each
-//! intrinsic triangle's own plane, from its edge lengths.
+//! ([`mesh_core::intrinsic`]), whose cotangent weights are all non-negative.
+//! Gradients and divergences are computed in each intrinsic triangle's own plane,
+//! from its edge lengths. Mean relative error against exact geodesics
+//! (`cargo test -p geodesics --test exact_real -- --nocapture`):
 //!
-//! Known limitation: on TOSCA david0 the error is still 14.8% (2 sources), with
-//! the field underestimated by about 25% beyond a short range from source
-//! 30000; the cause is not found yet (fast marching on the same mesh: 0.20%).
+//! | mesh | plain cotangent, `L + eps M` | intrinsic Delaunay, `L + eps M` | intrinsic Delaunay, pinned |
+//! |---|---|---|---|
+//! | SHREC'10 dog0 (3 sources) | 18.8% | 1.26% | 1.21% |
+//! | TOSCA david0 (2 sources) | 12.4% | 14.8% | 2.98% |
+//!
+//! The remaining error on david0 is a systematic underestimate of 2-5% that
+//! shrinks with larger `t` (1.4% at `c = 2`); averaging Neumann and Dirichlet heat
+//! flows at the boundary, as Crane et al. suggest, changed nothing there.
 
 use crate::source::{Source, seeds, vertex_weights};
 use mesh_core::cholesky::Cholesky;
@@ -73,6 +78,7 @@ pub struct HeatMethod {
     component_of: Vec<u32>,
     component_area: Vec<f64>,
     mass: Vec<f64>,
+    pinned: Vec<u32>,
     mesh: TriMesh,
     /// Edge flips made by the intrinsic Delaunay triangulation.
     pub flips: usize,
@@ -93,25 +99,41 @@ impl HeatMethod {
         let n = mesh.n_vertices();
         let mut heat = stiffness.clone();
         let mut poisson = stiffness.clone();
-        let mut ratio = 0.0f64;
         {
-            let (sym, val) = stiffness.parts();
+            // M + t L.
+            let (sym, val) = heat.parts_mut();
             for j in 0..n {
                 for p in sym.col_ptr()[j]..sym.col_ptr()[j + 1] {
+                    val[p] *= t;
                     if sym.row_idx()[p] == j {
-                        ratio = ratio.max(val[p] / mass[j]);
+                        val[p] += mass[j];
                     }
                 }
             }
         }
-        let eps = 1e-10 * ratio;
-        for (mat, scale, add) in [(&mut heat, t, 1.0), (&mut poisson, 1.0, eps)] {
-            let (sym, val) = mat.parts_mut();
+        // L is singular (constants on each component). Pin the first vertex of
+        // each component: its row and column become the identity, which solves
+        // the reduced, positive definite system exactly. A regularization
+        // L + eps M would damp the smooth part of the solution instead: with
+        // eps = 1e-10 max(L_ii / M_ii) the distances on TOSCA david0 came out 25%
+        // short.
+        let mut pinned = vec![u32::MAX; topo.n_components()];
+        for (v, &c) in topo.component_of().iter().enumerate() {
+            if pinned[c as usize] == u32::MAX {
+                pinned[c as usize] = v as u32;
+            }
+        }
+        let mut is_pinned = vec![false; n];
+        for &p in &pinned {
+            is_pinned[p as usize] = true;
+        }
+        {
+            let (sym, val) = poisson.parts_mut();
             for j in 0..n {
                 for p in sym.col_ptr()[j]..sym.col_ptr()[j + 1] {
-                    val[p] *= scale;
-                    if sym.row_idx()[p] == j {
-                        val[p] += add * mass[j];
+                    let i = sym.row_idx()[p];
+                    if is_pinned[i] || is_pinned[j] {
+                        val[p] = if i == j { 1.0 } else { 0.0 };
                     }
                 }
             }
@@ -162,6 +184,7 @@ impl HeatMethod {
             component_of,
             component_area,
             mass,
+            pinned,
             mesh: mesh.clone(),
             flips: it.flips,
         })
@@ -247,6 +270,9 @@ impl HeatMethod {
             for v in 0..n {
                 let c = self.component_of[v] as usize;
                 div[(v, j)] -= sum[c] * self.mass[v] / self.component_area[c];
+            }
+            for &p in &self.pinned {
+                div[(p as usize, j)] = 0.0;
             }
         }
         self.poisson.solve_in_place(div.as_mut());

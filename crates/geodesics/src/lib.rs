@@ -6,7 +6,7 @@
 //! |---|---|---|---|
 //! | [`Dijkstra`] | shortest paths along edges | upper bound, off by the zig-zag of edge paths | `O(E log V)` |
 //! | [`FastMarching`] | Kimmel & Sethian 1998, with unfolding of obtuse triangles | first order; mean relative error 0.56% on dog0, 0.20% on david0 | `O(V log V)` |
-//! | [`HeatMethod`] | Crane, Weischedel & Wardetzky 2013, on the intrinsic Delaunay triangulation | 1.26% on dog0; 14.8% on david0 (open, see its docs) | two sparse solves |
+//! | [`HeatMethod`] | Crane, Weischedel & Wardetzky 2013, on the intrinsic Delaunay triangulation | 1.21% on dog0, 2.98% on david0 | two sparse solves |
 //!
 //! [`Engine`] wraps any of them; it computes fields from one or several sources
 //! ([`Source`]: vertices or points on faces), streams rows for many sources in

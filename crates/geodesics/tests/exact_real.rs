@@ -1,7 +1,7 @@
 //! Accuracy against the exact polyhedral geodesics (MMP) of
 //! `../shared/data/geodesics-exact`; skipped when the data is absent. The heat
-//! method is held to its goal on dog0; on david0 it is not there yet (14.8%,
-//! see the heat module docs), so only fast marching is checked on david0.
+//! method is held to its goal (2.5%) on dog0; on david0 it reaches 2.98%, so it
+//! is held to 3.5% there (see the heat module docs).
 
 #![allow(clippy::unwrap_used)] // test helpers: a failed read is a failed test
 
@@ -84,15 +84,15 @@ fn dog0_fast_marching_and_heat_are_accurate() {
 }
 
 #[test]
-fn david0_fast_marching_is_accurate() {
-    let methods = [Method::Fmm, Method::Dijkstra];
+fn david0_fast_marching_and_heat_are_accurate() {
+    let methods = [Method::Fmm, Method::Heat, Method::Dijkstra];
     let Some(errs) = errors("tosca/david0.off", &[0, 30000], "david0", &methods) else {
         return;
     };
     for (m, e) in errs {
         match m {
             Method::Fmm => assert!(e <= 0.01, "fmm {e}"),
-            Method::Heat => unreachable!("not checked on david0 yet"),
+            Method::Heat => assert!(e <= 0.035, "heat {e}"),
             Method::Dijkstra => assert!(e > 0.01, "dijkstra {e}"),
         }
     }
