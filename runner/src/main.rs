@@ -1,8 +1,9 @@
 //! `runner`: the command-line front end of the SHREC'10 toolkit.
 //!
 //! Subcommands so far: `mesh-info` (counts, topology and geometry of a mesh file,
-//! as JSON) and `spectrum` (the smallest Laplacian eigenvalues of a mesh). Errors
-//! print one line to stderr and exit with code 2.
+//! as JSON), `spectrum` (the smallest Laplacian eigenvalues of a mesh) and
+//! `geodesic` (distance fields from source vertices). Errors print one line to
+//! stderr and exit with code 2.
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -41,6 +42,64 @@ enum Command {
         #[arg(long, default_value = "cotan")]
         laplacian: LaplacianKind,
     },
+    /// Geodesic distances from source vertices: one line per vertex, one column
+    /// per source.
+    Geodesic {
+        /// The mesh file.
+        file: PathBuf,
+        /// Source vertices (0-based), comma-separated.
+        #[arg(long, value_delimiter = ',', required = true)]
+        source: Vec<u32>,
+        /// fmm, heat or dijkstra.
+        #[arg(long, default_value = "fmm")]
+        method: geodesics::Method,
+        /// Write to this file instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+fn geodesic(
+    file: &PathBuf,
+    sources: &[u32],
+    method: geodesics::Method,
+    out: Option<&PathBuf>,
+) -> Result<()> {
+    use std::io::Write;
+    let mesh = mesh_core::io::read_mesh(file)?;
+    let n = mesh.n_vertices();
+    if let Some(&bad) = sources.iter().find(|&&s| s as usize >= n) {
+        anyhow::bail!(
+            "{}: source vertex {bad} out of range ({n} vertices)",
+            file.display()
+        );
+    }
+    let topo = mesh.topology();
+    let engine =
+        geodesics::Engine::new(method, &mesh, &topo).with_context(|| file.display().to_string())?;
+    let columns = std::sync::Mutex::new(vec![Vec::new(); sources.len()]);
+    engine
+        .rows(sources, |i, row| {
+            if let Ok(mut c) = columns.lock() {
+                c[i] = row.to_vec();
+            }
+        })
+        .with_context(|| file.display().to_string())?;
+    let columns = columns
+        .into_inner()
+        .map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;
+    let write = |w: &mut dyn Write| -> std::io::Result<()> {
+        for v in 0..n {
+            let line: Vec<String> = columns.iter().map(|c| format!("{:.6}", c[v])).collect();
+            writeln!(w, "{}", line.join(" "))?;
+        }
+        w.flush()
+    };
+    match out {
+        Some(path) => mesh_core::io::write_atomically(path, |w| write(w))?,
+        None => write(&mut std::io::stdout().lock())?,
+    }
+    Ok(())
 }
 
 fn mesh_info(file: &PathBuf) -> Result<serde_json::Value> {
@@ -92,6 +151,20 @@ fn main() -> ExitCode {
     let out = match &cli.command {
         Command::MeshInfo { file } => mesh_info(file),
         Command::Spectrum { file, k, laplacian } => spectrum(file, *k, *laplacian),
+        Command::Geodesic {
+            file,
+            source,
+            method,
+            out,
+        } => {
+            return match geodesic(file, source, *method, out.as_ref()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e:#}");
+                    ExitCode::from(2)
+                }
+            };
+        }
     };
     match out {
         Ok(v) => {

@@ -101,3 +101,55 @@ fn spectrum_of_the_octahedron() {
         "{err}"
     );
 }
+
+#[test]
+fn geodesic_writes_one_column_per_source() {
+    let dir = std::env::temp_dir().join(format!("runner-geo-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out_file = dir.join("d.txt");
+    let out = runner()
+        .args(["geodesic", "--source", "0,4", "--method", "fmm", "--out"])
+        .arg(&out_file)
+        .arg(fixture("octahedron.off"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&out_file).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 6);
+    assert!(rows.iter().all(|r| r.len() == 2));
+    // Vertex 0 = (1, 0, 0): its neighbours are one edge (sqrt 2) away; the
+    // shortest path to its antipode (vertex 1) crosses two faces, sqrt 6 long
+    // once they are unfolded (shorter than the two edges, 2 sqrt 2).
+    assert_eq!(rows[0][0], 0.0);
+    assert!((rows[2][0] - 2f64.sqrt()).abs() < 1e-6);
+    assert!((rows[1][0] - 6f64.sqrt()).abs() < 1e-6, "{}", rows[1][0]);
+    assert_eq!(rows[4][1], 0.0);
+    std::fs::remove_dir_all(&dir).unwrap();
+    // Bad source and bad method: one line, exit 2.
+    let out = runner()
+        .args(["geodesic", "--source", "6"])
+        .arg(fixture("octahedron.off"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("source vertex 6 out of range (6 vertices)"),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1);
+    let out = runner()
+        .args(["geodesic", "--source", "0", "--method", "exact"])
+        .arg(fixture("octahedron.off"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
