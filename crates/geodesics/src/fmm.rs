@@ -31,7 +31,13 @@ pub struct FastMarching {
     /// `len[f][k]`: length of the edge opposite corner `k` of face `f`.
     len: Vec<[f64; 3]>,
     vf_off: Vec<u32>,
+    /// Faces around each vertex, with the vertex's corner index in the low 2 bits
+    /// (`face << 2 | corner`).
     vf: Vec<u32>,
+    /// Per face and corner `k`: the corner laid in the plane of the face with the
+    /// opposite edge on the x axis (`A = (0, 0)` at corner `k + 1`,
+    /// `B = (|AB|, 0)` at corner `k + 2`): `(x, y)` with `y >= 0`.
+    layout: Vec<[[f64; 2]; 3]>,
     /// Face across the edge opposite corner `k` (`u32::MAX` if none).
     across: Vec<[u32; 3]>,
     mesh: TriMesh,
@@ -41,7 +47,7 @@ impl FastMarching {
     /// Prepare `mesh`.
     pub fn new(mesh: &TriMesh, topo: &Topology) -> Self {
         let faces = mesh.faces().to_vec();
-        let len = (0..faces.len())
+        let len: Vec<[f64; 3]> = (0..faces.len())
             .map(|f| {
                 let c = mesh.face_corners(f);
                 [
@@ -63,11 +69,39 @@ impl FastMarching {
                 a
             })
             .collect();
+        let vf = (0..mesh.n_vertices())
+            .flat_map(|v| {
+                let faces = &faces;
+                topo.vertex_faces.row(v).iter().map(move |&f| {
+                    let k = (0..3)
+                        .position(|k| faces[f as usize][k] as usize == v)
+                        .unwrap_or(0);
+                    (f << 2) | k as u32
+                })
+            })
+            .collect();
+        let layout = len
+            .iter()
+            .map(|l: &[f64; 3]| {
+                let mut out = [[0.0; 2]; 3];
+                for kc in 0..3 {
+                    let (ab, ac, bc) = (l[kc], l[(kc + 2) % 3], l[(kc + 1) % 3]);
+                    let cx = if ab > 0.0 {
+                        (ac * ac - bc * bc + ab * ab) / (2.0 * ab)
+                    } else {
+                        0.0
+                    };
+                    out[kc] = [cx, (ac * ac - cx * cx).max(0.0).sqrt()];
+                }
+                out
+            })
+            .collect();
         Self {
             faces,
             len,
             vf_off: topo.vertex_faces.offsets().to_vec(),
-            vf: topo.vertex_faces.items().to_vec(),
+            vf,
+            layout,
             across,
             mesh: mesh.clone(),
         }
@@ -102,9 +136,9 @@ impl FastMarching {
                 continue;
             }
             alive[vu] = true;
-            for &f in &self.vf[self.vf_off[vu] as usize..self.vf_off[vu + 1] as usize] {
+            for &fk in &self.vf[self.vf_off[vu] as usize..self.vf_off[vu + 1] as usize] {
+                let (f, kv) = (fk >> 2, (fk & 3) as usize);
                 let t = self.faces[f as usize];
-                let kv = (0..3).position(|k| t[k] == v).unwrap_or(0);
                 for step in [1, 2] {
                     let kc = (kv + step) % 3;
                     let c = t[kc] as usize;
@@ -139,17 +173,16 @@ impl FastMarching {
         let (ab, ac, bc) = (l[kc], l[kb], l[ka]);
         let edge = (t[a] + ac).min(t[b] + bc);
         // C in the plane with A = (0, 0), B = (ab, 0), C above the axis.
-        let cx = (ac * ac - bc * bc + ab * ab) / (2.0 * ab);
-        let cy = (ac * ac - cx * cx).max(0.0).sqrt();
+        let [cx, cy] = self.layout[f][kc];
         match point_source(t[a], t[b], ab, cx, cy) {
             Some(v) => v.min(edge),
-            None => {
-                // Obtuse at C, or the front arrives from outside: unfold across AB.
-                match self.unfolded(f, kc, cx, cy, t) {
-                    Some(v) => v.min(edge),
-                    None => edge,
-                }
-            }
+            // Obtuse at C: the front may come through the far side of AB, and
+            // unfolding across AB finds it. At an acute C the edge values stand.
+            None if ab * ab > ac * ac + bc * bc => match self.unfolded(f, kc, cx, cy, t) {
+                Some(v) => v.min(edge),
+                None => edge,
+            },
+            None => edge,
         }
     }
 

@@ -89,12 +89,12 @@ impl HeatMethod {
     /// triangulation.
     pub fn new(mesh: &TriMesh, topo: &Topology, params: HeatParams) -> Result<Self> {
         params.validate()?;
-        let it = IntrinsicTriangulation::delaunay(mesh)?;
+        let it = IntrinsicTriangulation::delaunay(mesh, topo)?;
         let (stiffness, mass) = it.cotan_laplacian();
         if let Some(v) = mass.iter().position(|&m| m.is_nan() || m <= 0.0) {
             return Err(MeshError::IsolatedVertex { vertex: v });
         }
-        let h = mesh.mean_edge_length();
+        let h = mesh_core::mesh::mean_edge_length(mesh.positions(), &topo.edges);
         let t = params.time_factor * h * h;
         let n = mesh.n_vertices();
         let mut heat = stiffness.clone();

@@ -8,7 +8,8 @@ use mesh_core::{TriMesh, geometry, shapes};
 fn field(m: &TriMesh, method: Method, s: u32) -> Vec<f64> {
     let e = Engine::new(method, m, &m.topology()).expect("engine");
     let mut row = vec![0.0; m.n_vertices()];
-    e.distances(&[Source::Vertex(s)], &mut row).expect("distances");
+    e.distances(&[Source::Vertex(s)], &mut row)
+        .expect("distances");
     row
 }
 
@@ -29,11 +30,24 @@ fn sphere_error_shrinks_under_refinement() {
     for level in [3, 4, 5] {
         let m = shapes::icosphere(level, 1.0);
         let p0 = m.positions()[0];
-        let exact: Vec<f64> = m.positions().iter().map(|q| geometry::dot(*q, p0).clamp(-1.0, 1.0).acos()).collect();
+        let exact: Vec<f64> = m
+            .positions()
+            .iter()
+            .map(|q| geometry::dot(*q, p0).clamp(-1.0, 1.0).acos())
+            .collect();
         for (i, method) in [Method::Fmm, Method::Heat].into_iter().enumerate() {
             let err = mean_relative_error(&field(&m, method, 0), &exact);
-            eprintln!("icosphere level {level} ({} vertices) {}: {:.4}%", m.n_vertices(), method.name(), 100.0 * err);
-            assert!(err < last[i], "{method:?} level {level}: {err} not below {}", last[i]);
+            eprintln!(
+                "icosphere level {level} ({} vertices) {}: {:.4}%",
+                m.n_vertices(),
+                method.name(),
+                100.0 * err
+            );
+            assert!(
+                err < last[i],
+                "{method:?} level {level}: {err} not below {}",
+                last[i]
+            );
             last[i] = err;
         }
     }
@@ -48,7 +62,11 @@ fn plane_error_shrinks_under_refinement_for_heat_and_is_nil_for_fmm() {
         let m = shapes::grid(n, n, 2.0 / n as f64);
         let c = (n / 2) * (n + 1) + n / 2;
         let pc = m.positions()[c];
-        let exact: Vec<f64> = m.positions().iter().map(|q| geometry::dist(*q, pc)).collect();
+        let exact: Vec<f64> = m
+            .positions()
+            .iter()
+            .map(|q| geometry::dist(*q, pc))
+            .collect();
         let fmm = mean_relative_error(&field(&m, Method::Fmm, c as u32), &exact);
         assert!(fmm < 1e-12, "fmm on a {n}x{n} grid: {fmm}");
         let heat = mean_relative_error(&field(&m, Method::Heat, c as u32), &exact);
@@ -66,7 +84,10 @@ fn distances_are_nearly_symmetric_and_engines_agree() {
         for &(a, b) in &pairs {
             let dab = field(&m, method, a)[b as usize];
             let dba = field(&m, method, b)[a as usize];
-            assert!((dab - dba).abs() <= 0.01 * dab.max(dba), "{method:?} {a}-{b}: {dab} vs {dba}");
+            assert!(
+                (dab - dba).abs() <= 0.01 * dab.max(dba),
+                "{method:?} {a}-{b}: {dab} vs {dba}"
+            );
         }
     }
     let f = field(&m, Method::Fmm, 0);
@@ -75,6 +96,11 @@ fn distances_are_nearly_symmetric_and_engines_agree() {
     assert!(mean_relative_error(&h, &f) < 0.02);
     for v in 1..m.n_vertices() {
         // Edge paths are never shorter than the surface geodesic.
-        assert!(d[v] >= 0.999 * f[v], "vertex {v}: dijkstra {} < fmm {}", d[v], f[v]);
+        assert!(
+            d[v] >= 0.999 * f[v],
+            "vertex {v}: dijkstra {} < fmm {}",
+            d[v],
+            f[v]
+        );
     }
 }

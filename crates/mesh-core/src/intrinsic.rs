@@ -19,6 +19,7 @@
 use crate::error::{MeshError, Result};
 use crate::laplacian::{SparseMatrix, assemble_pairs};
 use crate::mesh::TriMesh;
+use crate::topology::Topology;
 
 const NONE: u32 = u32::MAX;
 
@@ -55,10 +56,9 @@ pub fn cot_from_lengths(a: f64, b: f64, c: f64) -> f64 {
 }
 
 impl IntrinsicTriangulation {
-    /// The intrinsic Delaunay triangulation of `mesh` (which must be manifold:
-    /// an edge shared by more than two faces is not flipped).
-    pub fn delaunay(mesh: &TriMesh) -> Result<Self> {
-        let topo = mesh.topology();
+    /// The intrinsic Delaunay triangulation of `mesh`, with its topology (an
+    /// edge shared by more than two faces is never flipped).
+    pub fn delaunay(mesh: &TriMesh, topo: &Topology) -> Result<Self> {
         let faces = mesh.faces().to_vec();
         let nf = faces.len();
         let mut twin = vec![NONE; 3 * nf];
@@ -231,7 +231,7 @@ mod tests {
     #[test]
     fn delaunay_mesh_is_left_alone_and_matches_the_cotan_laplacian() {
         let m = shapes::icosphere(2, 1.0);
-        let it = IntrinsicTriangulation::delaunay(&m).unwrap();
+        let it = IntrinsicTriangulation::delaunay(&m, &m.topology()).unwrap();
         assert_eq!(it.flips, 0);
         let (l, mass) = it.cotan_laplacian();
         let op = laplacian(&m, &m.topology(), LaplacianKind::Cotan).unwrap();
@@ -265,7 +265,7 @@ mod tests {
             vec![[0, 1, 2], [1, 0, 3]],
         )
         .unwrap();
-        let it = IntrinsicTriangulation::delaunay(&m).unwrap();
+        let it = IntrinsicTriangulation::delaunay(&m, &m.topology()).unwrap();
         assert_eq!(it.flips, 1);
         assert!(it.is_delaunay(1e-12));
         let area: f64 = it.face_areas().iter().sum();
