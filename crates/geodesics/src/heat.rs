@@ -258,10 +258,9 @@ impl HeatMethod {
                 }
             }
             // L phi = -div needs a right-hand side summing to zero on each
-            // component (the range of L). On a mesh with boundary the divergence
-            // sums to the flux through the boundary; spread it over the
-            // component in proportion to area (M 1), as the regularized Neumann
-            // problem would.
+            // component (the range of L). The discrete divergence of each face
+            // sums to zero over its corners, so this removes rounding only,
+            // spread in proportion to area (M 1).
             let mut sum = vec![0.0; self.component_area.len()];
             for v in 0..n {
                 div[(v, j)] = -div[(v, j)];
