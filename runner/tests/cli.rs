@@ -1,11 +1,30 @@
 //! The runner's command-line contract: JSON on success, one line and exit code 2
 //! on bad input.
 
+#![allow(clippy::unwrap_used)] // test helpers: a failed call is a failed test
+
 use std::path::PathBuf;
 use std::process::Command;
 
 fn runner() -> Command {
     Command::new(env!("CARGO_BIN_EXE_runner"))
+}
+
+/// Run with `args` on the octahedron; expect exit code 2 and an error containing
+/// `message`, on one line unless it is a usage error (clap adds a hint line).
+fn fails_on_octahedron(args: &[&str], message: &str) {
+    let usage = message.starts_with("unknown geodesic method");
+    let out = runner()
+        .args(args)
+        .arg(fixture("octahedron.off"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{args:?}");
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains(message), "{args:?}: {err}");
+    if !usage {
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    }
 }
 
 fn fixture(name: &str) -> PathBuf {
@@ -89,16 +108,9 @@ fn spectrum_of_the_octahedron() {
     );
     assert!(v["max_residual"].as_f64().unwrap() < 1e-8);
     // Too many eigenpairs for 6 vertices: a clear error.
-    let out = runner()
-        .args(["spectrum", "--k", "7"])
-        .arg(fixture("octahedron.off"))
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8(out.stderr).unwrap();
-    assert!(
-        err.contains("7 eigenpairs requested from a mesh of 6 vertices"),
-        "{err}"
+    fails_on_octahedron(
+        &["spectrum", "--k", "7"],
+        "7 eigenpairs requested from a mesh of 6 vertices",
     );
 }
 
@@ -134,22 +146,12 @@ fn geodesic_writes_one_column_per_source() {
     assert_eq!(rows[4][1], 0.0);
     std::fs::remove_dir_all(&dir).unwrap();
     // Bad source and bad method: one line, exit 2.
-    let out = runner()
-        .args(["geodesic", "--source", "6"])
-        .arg(fixture("octahedron.off"))
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8(out.stderr).unwrap();
-    assert!(
-        err.contains("source vertex 6 out of range (6 vertices)"),
-        "{err}"
+    fails_on_octahedron(
+        &["geodesic", "--source", "6"],
+        "source vertex 6 out of range (6 vertices)",
     );
-    assert_eq!(err.trim_end().lines().count(), 1);
-    let out = runner()
-        .args(["geodesic", "--source", "0", "--method", "exact"])
-        .arg(fixture("octahedron.off"))
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
+    fails_on_octahedron(
+        &["geodesic", "--source", "0", "--method", "exact"],
+        "unknown geodesic method `exact`",
+    );
 }

@@ -24,6 +24,30 @@ impl Ord for Entry {
     }
 }
 
+/// Check the output row, fill it with infinity, set the sources' initial values
+/// and return the heap of the front that starts from them.
+pub(crate) fn start_front(
+    mesh: &TriMesh,
+    sources: &[Source],
+    out: &mut [f64],
+) -> Result<BinaryHeap<Entry>> {
+    let n = mesh.n_vertices();
+    if out.len() != n {
+        return Err(MeshError::SizeMismatch {
+            reason: format!("output of length {} for {n} vertices", out.len()),
+        });
+    }
+    out.fill(f64::INFINITY);
+    let mut heap = BinaryHeap::new();
+    for (v, d) in seeds(mesh, sources)? {
+        if d < out[v as usize] {
+            out[v as usize] = d;
+            heap.push(Entry(d, v));
+        }
+    }
+    Ok(heap)
+}
+
 /// Dijkstra distances on the edge graph of one mesh.
 #[derive(Clone, Debug)]
 pub struct Dijkstra {
@@ -60,20 +84,7 @@ impl Dijkstra {
     /// Distances from the nearest of `sources` to every vertex (infinite where
     /// unreachable).
     pub fn distances(&self, sources: &[Source], out: &mut [f64]) -> Result<()> {
-        let n = self.offsets.len() - 1;
-        if out.len() != n {
-            return Err(MeshError::SizeMismatch {
-                reason: format!("output of length {} for {n} vertices", out.len()),
-            });
-        }
-        out.fill(f64::INFINITY);
-        let mut heap = BinaryHeap::new();
-        for (v, d) in seeds(&self.mesh, sources)? {
-            if d < out[v as usize] {
-                out[v as usize] = d;
-                heap.push(Entry(d, v));
-            }
-        }
+        let mut heap = start_front(&self.mesh, sources, out)?;
         while let Some(Entry(d, v)) = heap.pop() {
             if d > out[v as usize] {
                 continue;

@@ -19,10 +19,9 @@
 //!
 //! Cost per source: `O(V log V)`; setup: the per-face edge lengths.
 
-use crate::dijkstra::Entry;
-use crate::source::{Source, seeds};
-use mesh_core::{FaceId, MeshError, Result, Topology, TriMesh, geometry};
-use std::collections::BinaryHeap;
+use crate::dijkstra::{Entry, start_front};
+use crate::source::Source;
+use mesh_core::{FaceId, Result, Topology, TriMesh, geometry};
 
 /// Fast marching on one mesh.
 #[derive(Clone, Debug)]
@@ -115,21 +114,8 @@ impl FastMarching {
     /// Distances from the nearest of `sources` to every vertex (infinite where
     /// unreachable).
     pub fn distances(&self, sources: &[Source], out: &mut [f64]) -> Result<()> {
-        let n = self.n_vertices();
-        if out.len() != n {
-            return Err(MeshError::SizeMismatch {
-                reason: format!("output of length {} for {n} vertices", out.len()),
-            });
-        }
-        out.fill(f64::INFINITY);
-        let mut alive = vec![false; n];
-        let mut heap = BinaryHeap::new();
-        for (v, d) in seeds(&self.mesh, sources)? {
-            if d < out[v as usize] {
-                out[v as usize] = d;
-                heap.push(Entry(d, v));
-            }
-        }
+        let mut heap = start_front(&self.mesh, sources, out)?;
+        let mut alive = vec![false; self.n_vertices()];
         while let Some(Entry(d, v)) = heap.pop() {
             let vu = v as usize;
             if alive[vu] || d > out[vu] {
