@@ -275,12 +275,9 @@ fn dense(op: &Operator, kk: usize, nz: usize) -> Result<(Vec<f64>, Mat<f64>)> {
     }
     let evd = a
         .self_adjoint_eigen(Side::Lower)
-        .map_err(|e| MeshError::NotConverged {
+        .map_err(|_| MeshError::NotConverged {
             iterations: 0,
-            residual: {
-                let _ = e;
-                f64::INFINITY
-            },
+            residual: f64::INFINITY,
         })?;
     let u = evd.U();
     let d = evd.S();
