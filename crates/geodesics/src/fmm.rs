@@ -20,6 +20,7 @@
 //! Cost per source: `O(V log V)`; setup: the per-face edge lengths.
 
 use crate::dijkstra::{Entry, start_front};
+use crate::heap::IndexedHeap;
 use crate::source::Source;
 use mesh_core::{FaceId, Result, Topology, TriMesh, geometry};
 
@@ -114,11 +115,15 @@ impl FastMarching {
     /// Distances from the nearest of `sources` to every vertex (infinite where
     /// unreachable).
     pub fn distances(&self, sources: &[Source], out: &mut [f64]) -> Result<()> {
-        let mut heap = start_front(&self.mesh, sources, out)?;
+        let seeds = start_front(&self.mesh, sources, out)?;
+        let mut heap = IndexedHeap::new(self.n_vertices());
+        for Entry(d, v) in seeds.into_vec() {
+            heap.push_or_decrease(d, v);
+        }
         let mut alive = vec![false; self.n_vertices()];
-        while let Some(Entry(d, v)) = heap.pop() {
+        while let Some((_, v)) = heap.pop() {
             let vu = v as usize;
-            if alive[vu] || d > out[vu] {
+            if alive[vu] {
                 continue;
             }
             alive[vu] = true;
@@ -141,7 +146,7 @@ impl FastMarching {
                     };
                     if cand < out[c] {
                         out[c] = cand;
-                        heap.push(Entry(cand, c as u32));
+                        heap.push_or_decrease(cand, c as u32);
                     }
                 }
             }

@@ -18,6 +18,7 @@
 
 mod dijkstra;
 mod fmm;
+mod heap;
 mod heat;
 mod source;
 
