@@ -10,9 +10,10 @@ use crate::error::{MeshError, Result};
 use crate::laplacian::SparseMatrix;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::reborrow::ReborrowMut;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
     factorize_symbolic_cholesky,
 };
 use faer::{Conj, MatMut, Side};
@@ -22,6 +23,112 @@ use faer::{Conj, MatMut, Side};
 pub struct Cholesky {
     symbolic: SymbolicCholesky<usize>,
     values: Vec<f64>,
+    /// For a simplicial factor: its rows, so that both triangular solves read
+    /// memory in order (gathers) instead of scattering.
+    rows: Option<RowFactor>,
+}
+
+/// The simplicial factor `L` by rows (off-diagonal part) and by columns, with
+/// its diagonal and the fill-reducing permutation.
+#[derive(Debug)]
+struct RowFactor {
+    /// `P b` is `b[perm[i]]`.
+    perm: Vec<usize>,
+    diag: Vec<f64>,
+    row_ptr: Vec<usize>,
+    row_col: Vec<usize>,
+    row_val: Vec<f64>,
+    col_ptr: Vec<usize>,
+    col_row: Vec<usize>,
+    col_val: Vec<f64>,
+}
+
+impl RowFactor {
+    fn build(symbolic: &SymbolicCholesky<usize>, values: &[f64]) -> Option<Self> {
+        let SymbolicCholeskyRaw::Simplicial(s) = symbolic.raw() else {
+            return None;
+        };
+        let n = s.nrows();
+        let cp = s.col_ptr();
+        let ri = s.row_idx();
+        let perm = match symbolic.perm() {
+            Some(p) => p.arrays().0.to_vec(),
+            None => (0..n).collect(),
+        };
+        let mut diag = vec![0.0; n];
+        let mut count = vec![0usize; n + 1];
+        let (mut col_ptr, mut col_row, mut col_val) = (vec![0usize], Vec::new(), Vec::new());
+        for j in 0..n {
+            for p in cp[j]..cp[j + 1] {
+                let i = ri[p];
+                if i == j {
+                    diag[j] = values[p];
+                } else if i > j {
+                    count[i + 1] += 1;
+                    col_row.push(i);
+                    col_val.push(values[p]);
+                } else {
+                    return None;
+                }
+            }
+            col_ptr.push(col_row.len());
+        }
+        if diag.iter().any(|d: &f64| d.is_nan() || *d == 0.0) {
+            return None;
+        }
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let row_ptr = count.clone();
+        let mut fill = count;
+        let mut row_col = vec![0usize; col_row.len()];
+        let mut row_val = vec![0.0; col_row.len()];
+        for j in 0..n {
+            for p in col_ptr[j]..col_ptr[j + 1] {
+                let i = col_row[p];
+                row_col[fill[i]] = j;
+                row_val[fill[i]] = col_val[p];
+                fill[i] += 1;
+            }
+        }
+        Some(Self {
+            perm,
+            diag,
+            row_ptr,
+            row_col,
+            row_val,
+            col_ptr,
+            col_row,
+            col_val,
+        })
+    }
+
+    /// Solve `P^T L L^T P x = b` for one column in place.
+    fn solve(&self, b: &mut [f64], y: &mut [f64]) {
+        let n = self.diag.len();
+        for i in 0..n {
+            y[i] = b[self.perm[i]];
+        }
+        // L z = y, row by row.
+        for i in 0..n {
+            let mut s = y[i];
+            for p in self.row_ptr[i]..self.row_ptr[i + 1] {
+                s -= self.row_val[p] * y[self.row_col[p]];
+            }
+            y[i] = s / self.diag[i];
+        }
+        // L^T w = z, column by column from the last.
+        for j in (0..n).rev() {
+            let mut s = y[j];
+            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
+                s -= self.col_val[p] * y[self.col_row[p]];
+            }
+            y[j] = s / self.diag[j];
+        }
+        for i in 0..n {
+            b[self.perm[i]] = y[i];
+        }
+    }
 }
 
 impl Cholesky {
@@ -58,7 +165,12 @@ impl Cholesky {
                 Default::default(),
             )
             .map_err(|e| fail("the matrix is not positive definite", &e))?;
-        Ok(Self { symbolic, values })
+        let rows = RowFactor::build(&symbolic, &values);
+        Ok(Self {
+            symbolic,
+            values,
+            rows,
+        })
     }
 
     /// Dimension.
@@ -92,7 +204,35 @@ impl Cholesky {
         parts.into_par_iter().for_each(|p| self.solve_block(p));
     }
 
-    fn solve_block(&self, rhs: MatMut<'_, f64>) {
+    fn solve_block(&self, mut rhs: MatMut<'_, f64>) {
+        // One column: the row-wise gathers. Several: faer's blocked solve, which
+        // reads the factor once for all of them (on the k = 100 eigensolve of
+        // david0 the gathers column by column took 3.2 s against 2.4 s).
+        if let Some(rf) = self.rows.as_ref().filter(|_| rhs.ncols() == 1) {
+            let mut y = vec![0.0; rf.diag.len()];
+            for j in 0..rhs.ncols() {
+                let col = rhs
+                    .rb_mut()
+                    .col_mut(j)
+                    .try_as_col_major_mut()
+                    .map(|c| c.as_slice_mut());
+                match col {
+                    Some(b) => rf.solve(b, &mut y),
+                    None => {
+                        let mut b: Vec<f64> = (0..rhs.nrows()).map(|i| rhs[(i, j)]).collect();
+                        rf.solve(&mut b, &mut y);
+                        for (i, v) in b.into_iter().enumerate() {
+                            rhs[(i, j)] = v;
+                        }
+                    }
+                }
+            }
+            return;
+        }
+        self.solve_block_faer(rhs);
+    }
+
+    fn solve_block_faer(&self, rhs: MatMut<'_, f64>) {
         let par = faer::get_global_parallelism();
         let mut mem = MemBuffer::new(
             self.symbolic
@@ -141,11 +281,16 @@ mod tests {
             SupernodalThreshold::FORCE_SIMPLICIAL,
         ] {
             let c = Cholesky::with_threshold(&a, th).unwrap();
-            let mut rhs = faer::Mat::<f64>::from_fn(op.n(), 2, |i, _| b[i]);
-            c.solve_in_place(rhs.as_mut());
-            for i in 0..op.n() {
-                assert!((rhs[(i, 0)] - x[i]).abs() < 1e-10);
-                assert!((rhs[(i, 1)] - x[i]).abs() < 1e-10);
+            // Two columns (faer's blocked solve) and one (the row-wise solve of a
+            // simplicial factor).
+            for cols in [2, 1] {
+                let mut rhs = faer::Mat::<f64>::from_fn(op.n(), cols, |i, _| b[i]);
+                c.solve_in_place(rhs.as_mut());
+                for i in 0..op.n() {
+                    for j in 0..cols {
+                        assert!((rhs[(i, j)] - x[i]).abs() < 1e-10);
+                    }
+                }
             }
         }
         // A negative definite matrix is refused.
