@@ -131,11 +131,13 @@ fn sub_a_b(mut w: MatMut<'_, f64>, v: MatRef<'_, f64>, h: MatRef<'_, f64>) {
 /// orthogonality to working precision after two passes; on the shift-inverted
 /// Laplacians here it forced a second pass on 48 of 49 block steps. One pass that
 /// keeps a fraction `r` of the norm leaves the new vector orthogonal to the basis
-/// to about `omega / r + eps / r` (with `omega` the basis's own loss), so 0.05
-/// skips most second passes at a bounded cost in orthogonality: k = 100 on TOSCA
-/// david0 took 2.3 s instead of 2.85 s, with the returned vectors orthogonal to
-/// 4e-14. [`crate::spectrum::eigenbasis`] checks the orthogonality of what it
-/// returns, and retries with the strict threshold if the check fails.
+/// to about `omega / r + eps / r` (with `omega` the basis's own loss). With 0.05
+/// most second passes are skipped: `runner spectrum --k 100` on TOSCA david0 took
+/// 2.43 s instead of 2.85 s, with the returned vectors orthogonal to 4e-14. The
+/// loss can compound from step to step, and does on exact eigenvalue
+/// multiplicities (the fast mode then fails to converge), so
+/// [`crate::spectrum::eigenbasis`] checks the orthogonality of what it returns
+/// and retries with the strict threshold if the check or the iteration fails.
 pub const FAST_REORTH_RATIO: f64 = 0.05;
 
 /// The strict "twice is enough" threshold.
