@@ -283,6 +283,30 @@ mod tests {
     }
 
     #[test]
+    fn streamed_rows_match_single_fields() {
+        let m = shapes::icosphere(2, 1.0);
+        let t = m.topology();
+        let sources: Vec<u32> = (0..19).map(|i| i * 8).collect();
+        for method in [Method::Heat, Method::Fmm, Method::Dijkstra] {
+            let e = Engine::new(method, &m, &t).unwrap();
+            let got = std::sync::Mutex::new(vec![Vec::new(); sources.len()]);
+            e.rows(&sources, |i, row| got.lock().unwrap()[i] = row.to_vec())
+                .unwrap();
+            let got = got.into_inner().unwrap();
+            for (i, &s) in sources.iter().enumerate() {
+                let mut one = vec![0.0; m.n_vertices()];
+                e.distances(&[Source::Vertex(s)], &mut one).unwrap();
+                for v in 0..one.len() {
+                    assert!(
+                        (got[i][v] - one[v]).abs() < 1e-9,
+                        "{method:?} source {s} vertex {v}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
     fn sample_matrix_is_symmetric_and_matches_rows() {
         let m = shapes::icosphere(3, 1.0);
         let t = m.topology();
