@@ -24,20 +24,27 @@ use crate::heap::IndexedHeap;
 use crate::source::Source;
 use mesh_core::{FaceId, Result, Topology, TriMesh, geometry};
 
+/// What an update reads of one face, kept together in memory.
+#[derive(Clone, Copy, Debug)]
+struct Tri {
+    /// Corner vertices.
+    v: [u32; 3],
+    /// `len[k]`: length of the edge opposite corner `k`.
+    len: [f64; 3],
+    /// `xy[k]`: corner `k` laid in the plane with the opposite edge on the x
+    /// axis (`A = (0, 0)` at corner `k + 1`, `B = (|AB|, 0)` at corner `k + 2`),
+    /// `y >= 0`.
+    xy: [[f64; 2]; 3],
+}
+
 /// Fast marching on one mesh.
 #[derive(Clone, Debug)]
 pub struct FastMarching {
-    faces: Vec<[u32; 3]>,
-    /// `len[f][k]`: length of the edge opposite corner `k` of face `f`.
-    len: Vec<[f64; 3]>,
+    tris: Vec<Tri>,
     vf_off: Vec<u32>,
     /// Faces around each vertex, with the vertex's corner index in the low 2 bits
     /// (`face << 2 | corner`).
     vf: Vec<u32>,
-    /// Per face and corner `k`: the corner laid in the plane of the face with the
-    /// opposite edge on the x axis (`A = (0, 0)` at corner `k + 1`,
-    /// `B = (|AB|, 0)` at corner `k + 2`): `(x, y)` with `y >= 0`.
-    layout: Vec<[[f64; 2]; 3]>,
     /// Face across the edge opposite corner `k` (`u32::MAX` if none).
     across: Vec<[u32; 3]>,
     mesh: TriMesh,
@@ -80,7 +87,7 @@ impl FastMarching {
                 })
             })
             .collect();
-        let layout = len
+        let layout: Vec<[[f64; 2]; 3]> = len
             .iter()
             .map(|l: &[f64; 3]| {
                 let mut out = [[0.0; 2]; 3];
@@ -96,12 +103,16 @@ impl FastMarching {
                 out
             })
             .collect();
+        let tris = faces
+            .iter()
+            .zip(&len)
+            .zip(&layout)
+            .map(|((v, len), xy): ((&[u32; 3], &[f64; 3]), &[[f64; 2]; 3])| Tri { v: *v, len: *len, xy: *xy })
+            .collect();
         Self {
-            faces,
-            len,
+            tris,
             vf_off: topo.vertex_faces.offsets().to_vec(),
             vf,
-            layout,
             across,
             mesh: mesh.clone(),
         }
@@ -129,7 +140,7 @@ impl FastMarching {
             alive[vu] = true;
             for &fk in &self.vf[self.vf_off[vu] as usize..self.vf_off[vu + 1] as usize] {
                 let (f, kv) = (fk >> 2, (fk & 3) as usize);
-                let t = self.faces[f as usize];
+                let t = self.tris[f as usize].v;
                 for step in [1, 2] {
                     let kc = (kv + step) % 3;
                     let c = t[kc] as usize;
@@ -142,7 +153,7 @@ impl FastMarching {
                         self.update(f as usize, kc, out)
                     } else {
                         // Edge update: the edge vc is opposite corner ku.
-                        out[vu] + self.len[f as usize][ku]
+                        out[vu] + self.tris[f as usize].len[ku]
                     };
                     if cand < out[c] {
                         out[c] = cand;
@@ -156,15 +167,15 @@ impl FastMarching {
 
     /// The value at corner `kc` of face `f` from its two other (accepted) corners.
     fn update(&self, f: usize, kc: usize, t: &[f64]) -> f64 {
-        let tri = self.faces[f];
+        let tri = self.tris[f].v;
         let (ka, kb) = ((kc + 1) % 3, (kc + 2) % 3);
         let (a, b) = (tri[ka] as usize, tri[kb] as usize);
-        let l = self.len[f];
+        let l = self.tris[f].len;
         // |AB| = len opposite C, |AC| = len opposite B, |BC| = len opposite A.
         let (ab, ac, bc) = (l[kc], l[kb], l[ka]);
         let edge = (t[a] + ac).min(t[b] + bc);
         // C in the plane with A = (0, 0), B = (ab, 0), C above the axis.
-        let [cx, cy] = self.layout[f][kc];
+        let [cx, cy] = self.tris[f].xy[kc];
         match point_source(t[a], t[b], ab, cx, cy) {
             Some(v) => v.min(edge),
             // Obtuse at C: the front may come through the far side of AB, and
@@ -185,15 +196,15 @@ impl FastMarching {
         if g == u32::MAX {
             return None;
         }
-        let tri = self.faces[f];
+        let tri = self.tris[f].v;
         let (a, b) = (tri[(kc + 1) % 3], tri[(kc + 2) % 3]);
-        let tg = self.faces[g as usize];
+        let tg = self.tris[g as usize].v;
         let kd = (0..3).find(|&k| tg[k] != a && tg[k] != b)?;
         let d = tg[kd] as usize;
         if !t[d].is_finite() {
             return None;
         }
-        let lg = self.len[g as usize];
+        let lg = self.tris[g as usize].len;
         let ka_g = (0..3).find(|&k| tg[k] == a)?;
         let kb_g = (0..3).find(|&k| tg[k] == b)?;
         let ab = lg[kd];
