@@ -107,7 +107,13 @@ impl FastMarching {
             .iter()
             .zip(&len)
             .zip(&layout)
-            .map(|((v, len), xy): ((&[u32; 3], &[f64; 3]), &[[f64; 2]; 3])| Tri { v: *v, len: *len, xy: *xy })
+            .map(
+                |((v, len), xy): ((&[u32; 3], &[f64; 3]), &[[f64; 2]; 3])| Tri {
+                    v: *v,
+                    len: *len,
+                    xy: *xy,
+                },
+            )
             .collect();
         Self {
             tris,
