@@ -103,17 +103,12 @@ impl FastMarching {
                 out
             })
             .collect();
-        let tris = faces
-            .iter()
-            .zip(&len)
-            .zip(&layout)
-            .map(
-                |((v, len), xy): ((&[u32; 3], &[f64; 3]), &[[f64; 2]; 3])| Tri {
-                    v: *v,
-                    len: *len,
-                    xy: *xy,
-                },
-            )
+        let tris = (0..faces.len())
+            .map(|f| Tri {
+                v: faces[f],
+                len: len[f],
+                xy: layout[f],
+            })
             .collect();
         Self {
             tris,
