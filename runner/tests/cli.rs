@@ -27,6 +27,21 @@ fn fails_on_octahedron(args: &[&str], message: &str) {
     }
 }
 
+/// Run with `args` followed by the octahedron fixture; expect success.
+fn succeeds_on_octahedron(args: &[&str]) -> std::process::Output {
+    let out = runner()
+        .args(args)
+        .arg(fixture("octahedron.off"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 fn fixture(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../fixtures")
@@ -82,16 +97,7 @@ fn bad_input_exits_2_with_one_line() {
 
 #[test]
 fn spectrum_of_the_octahedron() {
-    let out = runner()
-        .args(["spectrum", "--k", "4", "--laplacian", "cotan"])
-        .arg(fixture("octahedron.off"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = succeeds_on_octahedron(&["spectrum", "--k", "4", "--laplacian", "cotan"]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let ev: Vec<f64> = v["eigenvalues"]
         .as_array()
@@ -119,17 +125,10 @@ fn geodesic_writes_one_column_per_source() {
     let dir = std::env::temp_dir().join(format!("runner-geo-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out_file = dir.join("d.txt");
-    let out = runner()
-        .args(["geodesic", "--source", "0,4", "--method", "fmm", "--out"])
-        .arg(&out_file)
-        .arg(fixture("octahedron.off"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out_arg = out_file.to_string_lossy().to_string();
+    succeeds_on_octahedron(&[
+        "geodesic", "--source", "0,4", "--method", "fmm", "--out", &out_arg,
+    ]);
     let text = std::fs::read_to_string(&out_file).unwrap();
     let rows: Vec<Vec<f64>> = text
         .lines()
