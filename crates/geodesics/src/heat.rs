@@ -31,7 +31,7 @@
 //! shrinks with larger `t` (1.4% at `c = 2`); averaging Neumann and Dirichlet heat
 //! flows at the boundary, as Crane et al. suggest, changed nothing there.
 
-use crate::source::{Source, seeds, vertex_weights};
+use crate::source::{Source, validated, vertex_weights};
 use mesh_core::cholesky::Cholesky;
 use mesh_core::intrinsic::{IntrinsicTriangulation, cot_from_lengths};
 use mesh_core::{MeshError, Result, Topology, TriMesh};
@@ -212,19 +212,20 @@ impl HeatMethod {
         }
         // Each source as weights on vertices: 1 on a vertex, the barycentric
         // coordinates on the corners of a face point.
-        let weight_sets: Vec<Vec<(u32, f64)>> = sources
+        // weight_sets[j][i]: the weights of source i of field j.
+        let weight_sets: Vec<Vec<Vec<(u32, f64)>>> = sources
             .iter()
             .map(|s| {
-                seeds(&self.mesh, s)?;
-                Ok(s.iter()
-                    .flat_map(|src| vertex_weights(&self.mesh, src))
+                Ok(validated(&self.mesh, s)?
+                    .iter()
+                    .map(|p| vertex_weights(&self.mesh, p))
                     .collect())
             })
             .collect::<Result<_>>()?;
         // 1. Heat from the sources' indicator.
         let mut u = faer::Mat::<f64>::zeros(n, k);
         for (j, s) in weight_sets.iter().enumerate() {
-            for &(v, w) in s {
+            for &(v, w) in s.iter().flatten() {
                 u[(v as usize, j)] += w;
             }
         }
@@ -277,10 +278,9 @@ impl HeatMethod {
         self.poisson.solve_in_place(div.as_mut());
         // Shift: zero at the sources (on each component, the smallest value of
         // phi interpolated at a source).
-        for (j, srcs) in sources.iter().enumerate() {
+        for (j, ws) in weight_sets.iter().enumerate() {
             let mut shift = vec![f64::INFINITY; self.component_area.len()];
-            for src in srcs.iter() {
-                let w = vertex_weights(&self.mesh, src);
+            for w in ws {
                 let c = self.component_of[w[0].0 as usize] as usize;
                 let at: f64 = w.iter().map(|&(v, a)| a * div[(v as usize, j)]).sum();
                 shift[c] = shift[c].min(at);

@@ -17,27 +17,37 @@ impl From<u32> for Source {
     }
 }
 
-/// Initial `(vertex, distance)` values of a front started at `sources`: 0 at a
-/// source vertex; for a point inside a face, the straight-line distance to each
-/// corner (exact within the flat face).
-pub(crate) fn seeds(mesh: &TriMesh, sources: &[Source]) -> Result<Vec<(u32, f64)>> {
+/// The sources as surface points, each checked against `mesh`; at least one.
+pub(crate) fn validated(mesh: &TriMesh, sources: &[Source]) -> Result<Vec<SurfacePoint>> {
     if sources.is_empty() {
         return Err(MeshError::InvalidParameter {
             name: "sources",
             reason: "at least one source is needed".into(),
         });
     }
+    sources
+        .iter()
+        .map(|s| {
+            let p = match *s {
+                Source::Vertex(v) => SurfacePoint::Vertex(VertexId(v)),
+                Source::Point(p) => p,
+            };
+            p.validate(mesh)
+                .map_err(|reason| MeshError::InvalidParameter {
+                    name: "sources",
+                    reason,
+                })?;
+            Ok(p)
+        })
+        .collect()
+}
+
+/// Initial `(vertex, distance)` values of a front started at `sources`: 0 at a
+/// source vertex; for a point inside a face, the straight-line distance to each
+/// corner (exact within the flat face).
+pub(crate) fn seeds(mesh: &TriMesh, sources: &[Source]) -> Result<Vec<(u32, f64)>> {
     let mut out = Vec::with_capacity(3 * sources.len());
-    for s in sources {
-        let p = match *s {
-            Source::Vertex(v) => SurfacePoint::Vertex(VertexId(v)),
-            Source::Point(p) => p,
-        };
-        p.validate(mesh)
-            .map_err(|reason| MeshError::InvalidParameter {
-                name: "sources",
-                reason,
-            })?;
+    for p in validated(mesh, sources)? {
         match p {
             SurfacePoint::Vertex(v) => out.push((v.0, 0.0)),
             SurfacePoint::Face { face, .. } => {
@@ -51,12 +61,12 @@ pub(crate) fn seeds(mesh: &TriMesh, sources: &[Source]) -> Result<Vec<(u32, f64)
     Ok(out)
 }
 
-/// A (validated) source as vertex weights: `(v, 1)` for a vertex, the corners with
+/// A validated source as vertex weights: `(v, 1)` for a vertex, the corners with
 /// their barycentric coordinates for a face point.
-pub(crate) fn vertex_weights(mesh: &TriMesh, s: &Source) -> Vec<(u32, f64)> {
-    match *s {
-        Source::Vertex(v) | Source::Point(SurfacePoint::Vertex(VertexId(v))) => vec![(v, 1.0)],
-        Source::Point(SurfacePoint::Face { face, bary }) => {
+pub(crate) fn vertex_weights(mesh: &TriMesh, p: &SurfacePoint) -> Vec<(u32, f64)> {
+    match *p {
+        SurfacePoint::Vertex(v) => vec![(v.0, 1.0)],
+        SurfacePoint::Face { face, bary } => {
             let t = mesh.face(face);
             (0..3).map(|k| (t[k].0, bary[k])).collect()
         }
