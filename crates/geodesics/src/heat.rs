@@ -6,6 +6,12 @@
 //! 2. Normalize its gradient per face: `X = -grad u / |grad u|`.
 //! 3. Recover the distance from `L phi = -div X` (the integrated divergence at each
 //!    vertex), and shift `phi` so that it vanishes at the sources.
+//! 4. Scale `phi` so that the median of `|grad phi|` over the surface is 1 (the
+//!    eikonal equation `|grad d| = 1` holds almost everywhere for a distance).
+//!    Where the normalized field `X` turns at the scale of the mesh, its
+//!    curl-free part found in step 3 is shorter than 1, and every distance comes
+//!    out short by about the same factor; the median ignores the cut locus,
+//!    where `|grad phi|` drops for a smoothed distance. `O(F)` per field.
 //!
 //! `t = c h^2` with `h` the mean edge length (`c = 1` by default), so one default
 //! holds at any resolution and under global scaling. Both matrices are factored
@@ -22,18 +28,23 @@
 //! from its edge lengths. Mean relative error against exact geodesics
 //! (`cargo test -p geodesics --test exact_real -- --nocapture`):
 //!
-//! | mesh | plain cotangent, `L + eps M` | intrinsic Delaunay, `L + eps M` | intrinsic Delaunay, pinned |
-//! |---|---|---|---|
-//! | SHREC'10 dog0 (3 sources) | 18.8% | 1.26% | 1.21% |
-//! | TOSCA david0 (2 sources) | 12.4% | 14.8% | 2.98% |
+//! | mesh | plain cotangent, `L + eps M` | intrinsic Delaunay, `L + eps M` | intrinsic Delaunay, pinned | pinned, step 4 (default) |
+//! |---|---|---|---|---|
+//! | SHREC'10 dog0 (3 sources) | 18.8% | 1.26% | 1.21% | 1.30% |
+//! | TOSCA david0 (2 sources) | 12.4% | 14.8% | 2.98% | 2.00% |
 //!
-//! The remaining error on david0 is a systematic underestimate of 2-5% that
-//! shrinks with larger `t` (1.4% at `c = 2`); averaging Neumann and Dirichlet heat
-//! flows at the boundary, as Crane et al. suggest, changed nothing there.
+//! Without step 4 the error on david0 was a systematic underestimate of 2-5%
+//! that shrank with larger `t` (1.4% at `c = 2`); averaging Neumann and Dirichlet
+//! heat flows at the boundary, as Crane et al. suggest, changed nothing there.
+//! The scale of step 4 came out 1.037 and 1.031 on david0's two fields and
+//! 1.012-1.016 on dog0's. Two other scales were tried: the least-squares fit of
+//! `|grad phi|` to 1 (mean over faces weighted by area; dog0 1.47%, david0
+//! 2.03%), and the median over faces counted alike (dog0 1.12%, david0 3.54%: on
+//! david0 many small faces sit where the field is longer).
 
 use crate::source::{Source, validated, vertex_weights};
 use mesh_core::cholesky::Cholesky;
-use mesh_core::intrinsic::{IntrinsicTriangulation, cot_from_lengths};
+use mesh_core::intrinsic::IntrinsicTriangulation;
 use mesh_core::{MeshError, Result, Topology, TriMesh};
 
 /// Parameters of the heat method.
@@ -41,11 +52,18 @@ use mesh_core::{MeshError, Result, Topology, TriMesh};
 pub struct HeatParams {
     /// `t = time_factor * h^2`, `h` the mean edge length (default 1).
     pub time_factor: f64,
+    /// Scale each recovered field so that the median of its gradient's length
+    /// over the surface is 1, as it is for a distance (default true; step 4 of
+    /// the module docs).
+    pub eikonal_scale: bool,
 }
 
 impl Default for HeatParams {
     fn default() -> Self {
-        Self { time_factor: 1.0 }
+        Self {
+            time_factor: 1.0,
+            eikonal_scale: true,
+        }
     }
 }
 
@@ -62,24 +80,52 @@ impl HeatParams {
     }
 }
 
+/// One intrinsic triangle, in the plane it is laid out in: what a gradient and
+/// a divergence on it read, kept together.
+#[derive(Clone, Copy, Debug)]
+struct Face {
+    corners: [u32; 3],
+    /// The gradient of the hat function of corner `k`.
+    grad: [[f64; 2]; 3],
+    area: f64,
+}
+
+impl Face {
+    /// The gradient of the linear interpolant of `f` (values at the vertices).
+    #[inline]
+    fn gradient(&self, f: &[f64]) -> [f64; 2] {
+        let mut g = [0.0; 2];
+        for (c, &v) in self.corners.iter().enumerate() {
+            let x = f[v as usize];
+            g[0] += self.grad[c][0] * x;
+            g[1] += self.grad[c][1] * x;
+        }
+        g
+    }
+
+    /// `|grad f|` and the area, if `f` varies on the face.
+    #[inline]
+    fn gradient_length(&self, f: &[f64]) -> Option<(f64, f64)> {
+        let g = self.gradient(f);
+        let l = (g[0] * g[0] + g[1] * g[1]).sqrt();
+        (l > 0.0 && l.is_finite() && self.area > 0.0).then_some((l, self.area))
+    }
+}
+
 /// The heat method, factored for one mesh.
 #[derive(Debug)]
 pub struct HeatMethod {
     heat: Cholesky,
     poisson: Cholesky,
-    /// Faces of the intrinsic Delaunay triangulation.
-    faces: Vec<[u32; 3]>,
-    /// Per face, laid out in its own plane: the corners' 2-D positions.
-    corners: Vec<[[f64; 2]; 3]>,
-    /// Per face: the gradient of the hat function of corner `k` (2-D).
-    grads: Vec<[[f64; 2]; 3]>,
-    /// Per face: half the cotangent of the angle at corner `k`.
-    half_cot: Vec<[f64; 3]>,
+    /// The faces of the intrinsic Delaunay triangulation, each laid out in its
+    /// own plane.
+    faces: Vec<Face>,
     component_of: Vec<u32>,
     component_area: Vec<f64>,
     mass: Vec<f64>,
     pinned: Vec<u32>,
     mesh: TriMesh,
+    eikonal_scale: bool,
     /// Edge flips made by the intrinsic Delaunay triangulation.
     pub flips: usize,
 }
@@ -140,11 +186,8 @@ impl HeatMethod {
         }
         let heat = Cholesky::new(&heat)?;
         let poisson = Cholesky::new(&poisson)?;
-        let nf = it.faces.len();
-        let mut corners = Vec::with_capacity(nf);
-        let mut grads = Vec::with_capacity(nf);
-        let mut half_cot = Vec::with_capacity(nf);
-        for l in &it.lengths {
+        let mut faces = Vec::with_capacity(it.faces.len());
+        for (t, l) in it.faces.iter().zip(&it.lengths) {
             // p0 = (0, 0), p1 = (|p0 p1|, 0), p2 above the axis.
             let (l0, l1, l2) = (l[0], l[1], l[2]);
             let x = if l2 > 0.0 {
@@ -155,19 +198,19 @@ impl HeatMethod {
             let y = (l1 * l1 - x * x).max(0.0).sqrt();
             let p = [[0.0, 0.0], [l2, 0.0], [x, y]];
             let area2 = l2 * y;
-            let mut g = [[0.0; 2]; 3];
-            let mut hc = [0.0; 3];
+            let mut grad = [[0.0; 2]; 3];
             if area2 > 0.0 {
                 for k in 0..3 {
                     let (a, b) = (p[(k + 1) % 3], p[(k + 2) % 3]);
                     // N x e / (2A) with N = +z and e = b - a.
-                    g[k] = [-(b[1] - a[1]) / area2, (b[0] - a[0]) / area2];
-                    hc[k] = 0.5 * cot_from_lengths(l[k], l[(k + 1) % 3], l[(k + 2) % 3]);
+                    grad[k] = [-(b[1] - a[1]) / area2, (b[0] - a[0]) / area2];
                 }
             }
-            corners.push(p);
-            grads.push(g);
-            half_cot.push(hc);
+            faces.push(Face {
+                corners: *t,
+                grad,
+                area: 0.5 * area2,
+            });
         }
         let component_of = topo.component_of().to_vec();
         let mut component_area = vec![0.0; topo.n_components()];
@@ -177,15 +220,13 @@ impl HeatMethod {
         Ok(Self {
             heat,
             poisson,
-            faces: it.faces,
-            corners,
-            grads,
-            half_cot,
+            faces,
             component_of,
             component_area,
             mass,
             pinned,
             mesh: mesh.clone(),
+            eikonal_scale: params.eikonal_scale,
             flips: it.flips,
         })
     }
@@ -222,78 +263,169 @@ impl HeatMethod {
                     .collect())
             })
             .collect::<Result<_>>()?;
-        // 1. Heat from the sources' indicator.
-        let mut u = faer::Mat::<f64>::zeros(n, k);
+        // 1. Heat from the sources' indicator. Field j is column j of u (and
+        // of phi), stored by columns.
+        let mut u = vec![0.0; n * k];
         for (j, s) in weight_sets.iter().enumerate() {
             for &(v, w) in s.iter().flatten() {
-                u[(v as usize, j)] += w;
+                u[j * n + v as usize] += w;
             }
         }
-        self.heat.solve_in_place(u.as_mut());
-        // 2-3. Normalized gradient and its divergence.
-        let mut div = faer::Mat::<f64>::zeros(n, k);
-        for j in 0..k {
-            for (f, t) in self.faces.iter().enumerate() {
-                let g = &self.grads[f];
-                let mut grad = [0.0; 2];
-                for c in 0..3 {
-                    let uc = u[(t[c] as usize, j)];
-                    grad[0] += g[c][0] * uc;
-                    grad[1] += g[c][1] * uc;
-                }
-                let l = (grad[0] * grad[0] + grad[1] * grad[1]).sqrt();
+        self.heat
+            .solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut u, n, k));
+        // 2-3. The normalized gradient X = -grad u / |grad u| and the right-hand
+        // side of L phi = -div X: at corner c of face f, the integrated divergence
+        // is -A_f (grad lambda_c . X), so -div X gathers A_f (grad lambda_c . X).
+        let mut phi = vec![0.0; n * k];
+        for (u, rhs) in u.chunks_exact(n).zip(phi.chunks_exact_mut(n)) {
+            for f in &self.faces {
+                let g = f.gradient(u);
+                let l = (g[0] * g[0] + g[1] * g[1]).sqrt();
                 if l.is_nan() || l <= 0.0 {
                     continue;
                 }
-                let x = [-grad[0] / l, -grad[1] / l];
-                let dot = |e: [f64; 2]| e[0] * x[0] + e[1] * x[1];
-                let p = &self.corners[f];
-                let hc = &self.half_cot[f];
-                // Integrated divergence at corner c:
-                // 1/2 sum cot(theta_1) (e_1 . X) + cot(theta_2) (e_2 . X).
-                for c in 0..3 {
-                    let (c1, c2) = ((c + 1) % 3, (c + 2) % 3);
-                    let e1 = [p[c1][0] - p[c][0], p[c1][1] - p[c][1]];
-                    let e2 = [p[c2][0] - p[c][0], p[c2][1] - p[c][1]];
-                    div[(t[c] as usize, j)] += hc[c2] * dot(e1) + hc[c1] * dot(e2);
+                let x = [-g[0] / l, -g[1] / l];
+                for (c, &v) in f.corners.iter().enumerate() {
+                    let gc = f.grad[c];
+                    rhs[v as usize] += f.area * (gc[0] * x[0] + gc[1] * x[1]);
                 }
             }
-            // L phi = -div needs a right-hand side summing to zero on each
-            // component (the range of L). The discrete divergence of each face
-            // sums to zero over its corners, so this removes rounding only,
-            // spread in proportion to area (M 1).
+            // The right-hand side must sum to zero on each component (the range
+            // of L). Each face's divergence sums to zero over its corners, so
+            // this removes rounding only, spread in proportion to area (M 1).
             let mut sum = vec![0.0; self.component_area.len()];
             for v in 0..n {
-                div[(v, j)] = -div[(v, j)];
-                sum[self.component_of[v] as usize] += div[(v, j)];
+                sum[self.component_of[v] as usize] += rhs[v];
             }
             for v in 0..n {
                 let c = self.component_of[v] as usize;
-                div[(v, j)] -= sum[c] * self.mass[v] / self.component_area[c];
+                rhs[v] -= sum[c] * self.mass[v] / self.component_area[c];
             }
             for &p in &self.pinned {
-                div[(p as usize, j)] = 0.0;
+                rhs[p as usize] = 0.0;
             }
         }
-        self.poisson.solve_in_place(div.as_mut());
+        self.poisson
+            .solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut phi, n, k));
+        // 4. The eikonal scale.
+        if self.eikonal_scale {
+            let mut lengths = Vec::with_capacity(self.faces.len());
+            for phi in phi.chunks_exact_mut(n) {
+                let alpha = self.eikonal_factor(phi, &mut lengths);
+                for x in phi.iter_mut() {
+                    *x *= alpha;
+                }
+            }
+        }
         // Shift: zero at the sources (on each component, the smallest value of
         // phi interpolated at a source).
         for (j, ws) in weight_sets.iter().enumerate() {
             let mut shift = vec![f64::INFINITY; self.component_area.len()];
             for w in ws {
                 let c = self.component_of[w[0].0 as usize] as usize;
-                let at: f64 = w.iter().map(|&(v, a)| a * div[(v as usize, j)]).sum();
+                let at: f64 = w.iter().map(|&(v, a)| a * phi[j * n + v as usize]).sum();
                 shift[c] = shift[c].min(at);
             }
             for v in 0..n {
                 let c = self.component_of[v] as usize;
                 out[j][v] = if shift[c].is_finite() {
-                    (div[(v, j)] - shift[c]).max(0.0)
+                    (phi[j * n + v] - shift[c]).max(0.0)
                 } else {
                     f64::INFINITY
                 };
             }
         }
         Ok(())
+    }
+
+    /// Step 4: `1 / median |grad phi|`, the median taken over the surface (each
+    /// face weighted by its area) on the faces where `phi` varies; 1 if it varies
+    /// nowhere. `lengths` is scratch space.
+    ///
+    /// The median is that of every `s`-th face, `s` chosen so that about
+    /// `EIKONAL_SAMPLES` faces are read: its relative spread is then about
+    /// `1e-3` (the spread of `|grad phi|` is about 0.1), against errors of 1-2%
+    /// in the distances. On david0 (105k faces, every 6th read) the error moved
+    /// from 2.005% to 1.999%, and the step took 0.64 ms instead of 2.5 ms.
+    /// Runs of 64 consecutive faces instead of single faces saved 0.1 ms but
+    /// moved the error to 2.17%: neighbouring faces tell little new.
+    fn eikonal_factor(&self, phi: &[f64], lengths: &mut Vec<(f64, f64)>) -> f64 {
+        let stride = (self.faces.len() / EIKONAL_SAMPLES).max(1);
+        lengths.clear();
+        lengths.extend(
+            self.faces
+                .iter()
+                .step_by(stride)
+                .filter_map(|f| f.gradient_length(phi)),
+        );
+        match weighted_median(lengths) {
+            Some(m) => 1.0 / m,
+            None => 1.0,
+        }
+    }
+}
+
+/// Faces read by step 4 (at least; all of them on smaller meshes).
+const EIKONAL_SAMPLES: usize = 16_384;
+
+/// The value `x` of `(x, w)` pairs at which the weights of the smaller values
+/// reach half the total (expected linear time; reorders `items`).
+fn weighted_median(items: &mut [(f64, f64)]) -> Option<f64> {
+    let total: f64 = items.iter().map(|p| p.1).sum();
+    let mut rest = 0.5 * total;
+    let mut slice = items;
+    while !slice.is_empty() {
+        let mid = slice.len() / 2;
+        let (left, pivot, right) = slice.select_nth_unstable_by(mid, |a, b| a.0.total_cmp(&b.0));
+        let below: f64 = left.iter().map(|p| p.1).sum();
+        if below > rest {
+            slice = left;
+        } else if below + pivot.1 >= rest {
+            return Some(pivot.0);
+        } else {
+            rest -= below + pivot.1;
+            slice = right;
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weighted_median_splits_the_weight_in_half() {
+        // Weights 1, 1, 5, 1 on values 4, 1, 3, 2: half of 8 is reached at 3.
+        let mut v = vec![(4.0, 1.0), (1.0, 1.0), (3.0, 5.0), (2.0, 1.0)];
+        assert_eq!(weighted_median(&mut v), Some(3.0));
+        // Equal weights: the lower median.
+        let mut v: Vec<(f64, f64)> = (0..101).rev().map(|i| (i as f64, 1.0)).collect();
+        assert_eq!(weighted_median(&mut v), Some(50.0));
+        assert_eq!(weighted_median(&mut []), None);
+    }
+
+    #[test]
+    fn eikonal_scale_is_a_global_factor() {
+        let m = mesh_core::shapes::icosphere(3, 1.0);
+        let t = m.topology();
+        let on = HeatMethod::new(&m, &t, HeatParams::default()).unwrap();
+        let off = HeatParams {
+            eikonal_scale: false,
+            ..HeatParams::default()
+        };
+        let off = HeatMethod::new(&m, &t, off).unwrap();
+        let n = m.n_vertices();
+        let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+        on.distances(&[Source::Vertex(7)], &mut a).unwrap();
+        off.distances(&[Source::Vertex(7)], &mut b).unwrap();
+        let ratio = a[300] / b[300];
+        assert!(
+            (ratio - 1.0).abs() > 1e-4 && (ratio - 1.0).abs() < 0.05,
+            "{ratio}"
+        );
+        for v in 0..n {
+            assert!((a[v] - ratio * b[v]).abs() <= 1e-9 * (1.0 + a[v]), "{v}");
+        }
     }
 }

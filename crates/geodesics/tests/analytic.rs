@@ -76,19 +76,42 @@ fn plane_error_shrinks_under_refinement_for_heat_and_is_nil_for_fmm() {
     }
 }
 
+/// Mean and largest `|d(a,b) - d(b,a)| / max` over the pairs of a spread-out
+/// set of vertices.
+fn asymmetry(m: &TriMesh, method: Method) -> (f64, f64) {
+    let sources: Vec<u32> = (0..m.n_vertices() as u32).step_by(97).collect();
+    let rows: Vec<Vec<f64>> = sources.iter().map(|&s| field(m, method, s)).collect();
+    let (mut sum, mut worst, mut k) = (0.0, 0.0f64, 0);
+    for (i, &a) in sources.iter().enumerate() {
+        for (j, &b) in sources.iter().enumerate().skip(i + 1) {
+            let (dab, dba) = (rows[i][b as usize], rows[j][a as usize]);
+            let r = (dab - dba).abs() / dab.max(dba);
+            sum += r;
+            worst = worst.max(r);
+            k += 1;
+        }
+    }
+    (sum / k as f64, worst)
+}
+
 #[test]
 fn distances_are_nearly_symmetric_and_engines_agree() {
     let m = shapes::icosphere(4, 1.0);
-    let pairs = [(0u32, 1000u32), (17, 2000), (300, 2500), (5, 77)];
-    for method in [Method::Fmm, Method::Heat, Method::Dijkstra] {
-        for &(a, b) in &pairs {
-            let dab = field(&m, method, a)[b as usize];
-            let dba = field(&m, method, b)[a as usize];
-            assert!(
-                (dab - dba).abs() <= 0.01 * dab.max(dba),
-                "{method:?} {a}-{b}: {dab} vs {dba}"
-            );
-        }
+    // (method, bound on the mean, bound on the largest asymmetry)
+    for (method, mean_bound, worst_bound) in [
+        (Method::Dijkstra, 1e-12, 1e-12),
+        (Method::Fmm, 0.005, 0.02),
+        (Method::Heat, 0.005, 0.05),
+    ] {
+        let (mean, worst) = asymmetry(&m, method);
+        eprintln!(
+            "{} asymmetry: mean {mean:.2e}, largest {worst:.2e}",
+            method.name()
+        );
+        assert!(
+            mean <= mean_bound && worst <= worst_bound,
+            "{method:?}: mean {mean}, largest {worst}"
+        );
     }
     let f = field(&m, Method::Fmm, 0);
     let h = field(&m, Method::Heat, 0);

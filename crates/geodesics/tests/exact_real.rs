@@ -1,7 +1,6 @@
 //! Accuracy against the exact polyhedral geodesics (MMP) of
-//! `../shared/data/geodesics-exact`; skipped when the data is absent. The heat
-//! method is held to its goal (2.5%) on dog0; on david0 it reaches 2.98%, so it
-//! is held to 3.5% there (see the heat module docs).
+//! `../shared/data/geodesics-exact`; skipped when the data is absent. Both
+//! meshes are held to the goals of issue 3: fast marching 1%, heat 2.5%.
 
 #![allow(clippy::unwrap_used)] // test helpers: a failed read is a failed test
 
@@ -92,7 +91,7 @@ fn david0_fast_marching_and_heat_are_accurate() {
     for (m, e) in errs {
         match m {
             Method::Fmm => assert!(e <= 0.01, "fmm {e}"),
-            Method::Heat => assert!(e <= 0.035, "heat {e}"),
+            Method::Heat => assert!(e <= 0.025, "heat {e}"),
             Method::Dijkstra => assert!(e > 0.01, "dijkstra {e}"),
         }
     }
