@@ -17,7 +17,19 @@
 //! the edge opposite `C` to find an accepted vertex `D` inside the angle at `C`,
 //! which gives the two virtual triangles `(C; A, D)` and `(C; D, B)`.
 //!
-//! Cost per source: `O(V log V)`; setup: the per-face edge lengths.
+//! Cost per source: `O(V log V)`; setup: the per-face edge lengths and layouts,
+//! copied into one record per (vertex, face) incidence so that accepting a
+//! vertex reads one contiguous block.
+//!
+//! Time per source on TOSCA david0 (52,565 vertices), measured along the way
+//! with a loop of 50 sources in one sitting: face records read through the
+//! vertex-face table 17.7 ms; incidence records 16.3 ms; reading the next
+//! vertex's first incidence while updating the current one's neighbours (its
+//! cache miss then overlaps the updates) 15.4 ms; one branch on the two other
+//! corners' states per incidence instead of a loop over them 13.5 ms. Tried and
+//! not kept: Floyd's bottom-up sift-down, reading ahead the heap's three
+//! smallest (15.8 ms) and three lines of the next block (16.2 ms), a Morton
+//! renumbering of the vertices (david0's own order is already as good).
 
 use crate::dijkstra::{Entry, start_front};
 use crate::heap::IndexedHeap;
@@ -37,14 +49,35 @@ struct Tri {
     xy: [[f64; 2]; 3],
 }
 
+/// One face seen from one of its corners `v`: what accepting `v` reads to
+/// update the face's two other corners, stored with `v`'s other incidences so
+/// that accepting a vertex reads one contiguous block (reading the face records
+/// instead, one cache miss each, was most of the time per source). Local
+/// corners: 0 is `v`, 1 and 2 follow it in the face's order.
+/// 64 bytes, one cache line (the face it comes from is kept apart, in
+/// [`FastMarching::vf_face`], for the rare obtuse unfolding).
+#[derive(Clone, Copy, Debug)]
+#[repr(align(64))]
+struct Incidence {
+    /// The vertices at local corners 1 and 2.
+    other: [u32; 2],
+    /// `len[k]`: length of the edge opposite local corner `k`.
+    len: [f64; 3],
+    /// `xy[k - 1]`: local corner `k` (1 or 2) laid in the plane with the opposite
+    /// edge on the x axis, as in [`Tri::xy`].
+    xy: [[f64; 2]; 2],
+}
+
 /// Fast marching on one mesh.
 #[derive(Clone, Debug)]
 pub struct FastMarching {
     tris: Vec<Tri>,
     vf_off: Vec<u32>,
-    /// Faces around each vertex, with the vertex's corner index in the low 2 bits
+    /// The faces around each vertex (`vf_off[v]..vf_off[v + 1]`).
+    vf: Vec<Incidence>,
+    /// The face of each incidence, and the vertex's corner in it
     /// (`face << 2 | corner`).
-    vf: Vec<u32>,
+    vf_face: Vec<u32>,
     /// Face across the edge opposite corner `k` (`u32::MAX` if none).
     across: Vec<[u32; 3]>,
     mesh: TriMesh,
@@ -76,7 +109,7 @@ impl FastMarching {
                 a
             })
             .collect();
-        let vf = (0..mesh.n_vertices())
+        let vf: Vec<u32> = (0..mesh.n_vertices())
             .flat_map(|v| {
                 let faces = &faces;
                 topo.vertex_faces.row(v).iter().map(move |&f| {
@@ -103,17 +136,31 @@ impl FastMarching {
                 out
             })
             .collect();
-        let tris = (0..faces.len())
+        let tris: Vec<Tri> = (0..faces.len())
             .map(|f| Tri {
                 v: faces[f],
                 len: len[f],
                 xy: layout[f],
             })
             .collect();
+        let incidences = vf
+            .iter()
+            .map(|&fk| {
+                let (f, kv) = ((fk >> 2) as usize, (fk & 3) as usize);
+                let t = &tris[f];
+                let g = |k: usize| (kv + k) % 3;
+                Incidence {
+                    other: [t.v[g(1)], t.v[g(2)]],
+                    len: [t.len[g(0)], t.len[g(1)], t.len[g(2)]],
+                    xy: [t.xy[g(1)], t.xy[g(2)]],
+                }
+            })
+            .collect();
         Self {
             tris,
             vf_off: topo.vertex_faces.offsets().to_vec(),
-            vf,
+            vf: incidences,
+            vf_face: vf,
             across,
             mesh: mesh.clone(),
         }
@@ -146,6 +193,7 @@ impl FastMarching {
             heap.push_or_decrease(d, v);
         }
         let mut alive = vec![false; self.n_vertices()];
+        let mut touched = 0u32;
         while let Some((_, v)) = heap.pop() {
             let vu = v as usize;
             if alive[vu] {
@@ -154,54 +202,73 @@ impl FastMarching {
             alive[vu] = true;
             if pending.reached(v) {
                 crate::Pending::forget_unsettled(out, &alive);
+                std::hint::black_box(touched);
                 return Ok(());
             }
-            for &fk in &self.vf[self.vf_off[vu] as usize..self.vf_off[vu + 1] as usize] {
-                let (f, kv) = (fk >> 2, (fk & 3) as usize);
-                let t = self.tris[f as usize].v;
-                for step in [1, 2] {
-                    let kc = (kv + step) % 3;
-                    let c = t[kc] as usize;
-                    if alive[c] {
-                        continue;
+            // Read the incidences of the vertex likely to be accepted next, so
+            // that their cache misses overlap this vertex's updates.
+            if let Some(w) = heap.peek(0) {
+                let (i, j) = (
+                    self.vf_off[w as usize] as usize,
+                    self.vf_off[w as usize + 1] as usize,
+                );
+                if i < j {
+                    touched = touched.wrapping_add(self.vf[i].other[0]);
+                }
+            }
+            for i in self.vf_off[vu] as usize..self.vf_off[vu + 1] as usize {
+                let inc = &self.vf[i];
+                let [c1, c2] = inc.other.map(|c| c as usize);
+                // The edge v c_k is opposite local corner 3 - k.
+                let (cand, c) = match (alive[c1], alive[c2]) {
+                    (true, true) => continue,
+                    (false, false) => {
+                        let d = out[vu] + inc.len[1];
+                        if d < out[c2] {
+                            out[c2] = d;
+                            heap.push_or_decrease(d, c2 as u32);
+                        }
+                        (out[vu] + inc.len[2], c1)
                     }
-                    let ku = 3 - kv - kc;
-                    let u = t[ku] as usize;
-                    let cand = if alive[u] {
-                        self.update(f as usize, kc, out)
-                    } else {
-                        // Edge update: the edge vc is opposite corner ku.
-                        out[vu] + self.tris[f as usize].len[ku]
-                    };
-                    if cand < out[c] {
-                        out[c] = cand;
-                        heap.push_or_decrease(cand, c as u32);
-                    }
+                    (false, true) => (self.update(i, vu, 1, out), c1),
+                    (true, false) => (self.update(i, vu, 2, out), c2),
+                };
+                if cand < out[c] {
+                    out[c] = cand;
+                    heap.push_or_decrease(cand, c as u32);
                 }
             }
         }
+        std::hint::black_box(touched);
         Ok(())
     }
 
-    /// The value at corner `kc` of face `f` from its two other (accepted) corners.
-    fn update(&self, f: usize, kc: usize, t: &[f64]) -> f64 {
-        let tri = self.tris[f].v;
+    /// The value at local corner `kc` (1 or 2) of incidence `i`, of accepted
+    /// vertex `v`, from its two other (accepted) corners.
+    #[inline]
+    fn update(&self, i: usize, v: usize, kc: usize, t: &[f64]) -> f64 {
+        let inc = &self.vf[i];
+        let vertex = |k: usize| if k == 0 { v } else { inc.other[k - 1] as usize };
         let (ka, kb) = ((kc + 1) % 3, (kc + 2) % 3);
-        let (a, b) = (tri[ka] as usize, tri[kb] as usize);
-        let l = self.tris[f].len;
+        let (a, b) = (vertex(ka), vertex(kb));
+        let l = inc.len;
         // |AB| = len opposite C, |AC| = len opposite B, |BC| = len opposite A.
         let (ab, ac, bc) = (l[kc], l[kb], l[ka]);
         let edge = (t[a] + ac).min(t[b] + bc);
         // C in the plane with A = (0, 0), B = (ab, 0), C above the axis.
-        let [cx, cy] = self.tris[f].xy[kc];
+        let [cx, cy] = inc.xy[kc - 1];
         match point_source(t[a], t[b], ab, cx, cy) {
             Some(v) => v.min(edge),
             // Obtuse at C: the front may come through the far side of AB, and
             // unfolding across AB finds it. At an acute C the edge values stand.
-            None if ab * ab > ac * ac + bc * bc => match self.unfolded(f, kc, cx, cy, t) {
-                Some(v) => v.min(edge),
-                None => edge,
-            },
+            None if ab * ab > ac * ac + bc * bc => {
+                let fk = self.vf_face[i];
+                let (f, kv) = ((fk >> 2) as usize, (fk & 3) as usize);
+                match self.unfolded(f, (kv + kc) % 3, cx, cy, t) {
+                    Some(v) => v.min(edge),
+                    None => edge,
+                }
+            }
             None => edge,
         }
     }

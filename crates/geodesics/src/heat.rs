@@ -184,8 +184,9 @@ impl HeatMethod {
                 }
             }
         }
-        let heat = Cholesky::new(&heat)?;
-        let poisson = Cholesky::new(&poisson)?;
+        // The pinned entries keep their place in the pattern (as explicit
+        // zeros), so both matrices share one ordering and symbolic analysis.
+        let (heat, poisson) = Cholesky::pair(&heat, &poisson)?;
         let mut faces = Vec::with_capacity(it.faces.len());
         for (t, l) in it.faces.iter().zip(&it.lengths) {
             // p0 = (0, 0), p1 = (|p0 p1|, 0), p2 above the axis.

@@ -17,11 +17,13 @@ use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky,
 };
 use faer::{Conj, MatMut, Side};
+use std::sync::Arc;
 
 /// A Cholesky factorization `A = L L^T` of a symmetric positive definite matrix.
 #[derive(Debug)]
 pub struct Cholesky {
-    symbolic: SymbolicCholesky<usize>,
+    /// Shared by the two factors of [`Cholesky::pair`].
+    symbolic: Arc<SymbolicCholesky<usize>>,
     values: Vec<f64>,
     /// For a simplicial factor: its rows, so that both triangular solves read
     /// memory in order (gathers) instead of scattering.
@@ -34,12 +36,14 @@ pub struct Cholesky {
 struct RowFactor {
     /// `P b` is `b[perm[i]]`.
     perm: Vec<usize>,
-    diag: Vec<f64>,
+    /// `1 / L_ii`.
+    inv_diag: Vec<f64>,
     row_ptr: Vec<usize>,
-    row_col: Vec<usize>,
+    /// Column indices (32 bits: a quarter less memory read per entry).
+    row_col: Vec<u32>,
     row_val: Vec<f64>,
     col_ptr: Vec<usize>,
-    col_row: Vec<usize>,
+    col_row: Vec<u32>,
     col_val: Vec<f64>,
 }
 
@@ -63,9 +67,9 @@ impl RowFactor {
                 let i = ri[p];
                 if i == j {
                     diag[j] = values[p];
-                } else if i > j {
+                } else if i > j && i <= u32::MAX as usize {
                     count[i + 1] += 1;
-                    col_row.push(i);
+                    col_row.push(i as u32);
                     col_val.push(values[p]);
                 } else {
                     return None;
@@ -81,19 +85,19 @@ impl RowFactor {
         }
         let row_ptr = count.clone();
         let mut fill = count;
-        let mut row_col = vec![0usize; col_row.len()];
+        let mut row_col = vec![0u32; col_row.len()];
         let mut row_val = vec![0.0; col_row.len()];
         for j in 0..n {
             for p in col_ptr[j]..col_ptr[j + 1] {
-                let i = col_row[p];
-                row_col[fill[i]] = j;
+                let i = col_row[p] as usize;
+                row_col[fill[i]] = j as u32;
                 row_val[fill[i]] = col_val[p];
                 fill[i] += 1;
             }
         }
         Some(Self {
             perm,
-            diag,
+            inv_diag: diag.iter().map(|d| 1.0 / d).collect(),
             row_ptr,
             row_col,
             row_val,
@@ -105,29 +109,50 @@ impl RowFactor {
 
     /// Solve `P^T L L^T P x = b` for one column in place.
     fn solve(&self, b: &mut [f64], y: &mut [f64]) {
-        let n = self.diag.len();
+        let n = self.inv_diag.len();
         for i in 0..n {
             y[i] = b[self.perm[i]];
         }
         // L z = y, row by row.
         for i in 0..n {
-            let mut s = y[i];
-            for p in self.row_ptr[i]..self.row_ptr[i + 1] {
-                s -= self.row_val[p] * y[self.row_col[p]];
-            }
-            y[i] = s / self.diag[i];
+            let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
+            let s = y[i] - dot(&self.row_val[a..b], &self.row_col[a..b], y);
+            y[i] = s * self.inv_diag[i];
         }
         // L^T w = z, column by column from the last.
         for j in (0..n).rev() {
-            let mut s = y[j];
-            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
-                s -= self.col_val[p] * y[self.col_row[p]];
-            }
-            y[j] = s / self.diag[j];
+            let (a, b) = (self.col_ptr[j], self.col_ptr[j + 1]);
+            let s = y[j] - dot(&self.col_val[a..b], &self.col_row[a..b], y);
+            y[j] = s * self.inv_diag[j];
         }
         for i in 0..n {
             b[self.perm[i]] = y[i];
         }
+    }
+}
+
+/// `sum_p val[p] y[idx[p]]`, in four running sums: one sum would make each
+/// product wait for the previous addition.
+#[inline]
+fn dot(val: &[f64], idx: &[u32], y: &[f64]) -> f64 {
+    let mut s = [0.0; 4];
+    let (v4, vr) = val.split_at(val.len() / 4 * 4);
+    let (i4, ir) = idx.split_at(v4.len());
+    for (v, i) in v4.chunks_exact(4).zip(i4.chunks_exact(4)) {
+        for k in 0..4 {
+            s[k] += v[k] * y[i[k] as usize];
+        }
+    }
+    let mut t = (s[0] + s[1]) + (s[2] + s[3]);
+    for (v, i) in vr.iter().zip(ir) {
+        t += v * y[*i as usize];
+    }
+    t
+}
+
+fn fail(what: &str, e: &dyn std::fmt::Debug) -> MeshError {
+    MeshError::Factorization {
+        reason: format!("{what}: {e:?}"),
     }
 }
 
@@ -137,17 +162,43 @@ impl Cholesky {
         Self::with_threshold(a, SupernodalThreshold::AUTO)
     }
 
-    fn with_threshold(a: &SparseMatrix, threshold: SupernodalThreshold) -> Result<Self> {
-        let fail = |what: &str, e: &dyn std::fmt::Debug| MeshError::Factorization {
-            reason: format!("{what}: {e:?}"),
-        };
+    /// Factor two matrices with the same sparsity pattern (as `M + t L` and
+    /// `L` of one mesh): the ordering and symbolic analysis are done once, the
+    /// two numeric factorizations side by side on the thread pool.
+    pub fn pair(a: &SparseMatrix, b: &SparseMatrix) -> Result<(Self, Self)> {
+        let same = a.nrows() == b.nrows()
+            && a.symbolic().col_ptr() == b.symbolic().col_ptr()
+            && a.symbolic().row_idx() == b.symbolic().row_idx();
+        if !same {
+            return Err(MeshError::SizeMismatch {
+                reason: "Cholesky::pair needs two matrices of one sparsity pattern".into(),
+            });
+        }
+        let symbolic = Arc::new(Self::analyse(a, SupernodalThreshold::AUTO)?);
+        let (fa, fb) = rayon::join(
+            || Self::numeric(Arc::clone(&symbolic), a),
+            || Self::numeric(Arc::clone(&symbolic), b),
+        );
+        Ok((fa?, fb?))
+    }
+
+    fn analyse(
+        a: &SparseMatrix,
+        threshold: SupernodalThreshold,
+    ) -> Result<SymbolicCholesky<usize>> {
         let params = CholeskySymbolicParams {
             supernodal_flop_ratio_threshold: threshold,
             ..Default::default()
         };
-        let symbolic =
-            factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
-                .map_err(|e| fail("symbolic factorization", &e))?;
+        factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
+            .map_err(|e| fail("symbolic factorization", &e))
+    }
+
+    fn with_threshold(a: &SparseMatrix, threshold: SupernodalThreshold) -> Result<Self> {
+        Self::numeric(Arc::new(Self::analyse(a, threshold)?), a)
+    }
+
+    fn numeric(symbolic: Arc<SymbolicCholesky<usize>>, a: &SparseMatrix) -> Result<Self> {
         let mut values = vec![0.0; symbolic.len_val()];
         let par = faer::get_global_parallelism();
         let mut mem = MemBuffer::try_new(
@@ -209,7 +260,7 @@ impl Cholesky {
         // reads the factor once for all of them (on the k = 100 eigensolve of
         // david0 the gathers column by column took 3.2 s against 2.4 s).
         if let Some(rf) = self.rows.as_ref().filter(|_| rhs.ncols() == 1) {
-            let mut y = vec![0.0; rf.diag.len()];
+            let mut y = vec![0.0; rf.inv_diag.len()];
             for j in 0..rhs.ncols() {
                 let col = rhs
                     .rb_mut()
@@ -299,6 +350,54 @@ mod tests {
         assert!(matches!(
             Cholesky::new(&neg),
             Err(MeshError::Factorization { .. })
+        ));
+    }
+
+    #[test]
+    fn a_pair_shares_its_analysis_and_solves_both() {
+        let m = shapes::icosphere(3, 1.0);
+        let t = m.topology();
+        let op = laplacian(&m, &t, LaplacianKind::Cotan).unwrap();
+        // A = L + M and B = L + 2 M: one pattern, two matrices.
+        let shifted = |s: f64| {
+            let mut a = op.stiffness.clone();
+            let (sym, val) = a.parts_mut();
+            for j in 0..op.n() {
+                for p in sym.col_ptr()[j]..sym.col_ptr()[j + 1] {
+                    if sym.row_idx()[p] == j {
+                        val[p] += s * op.mass[j];
+                    }
+                }
+            }
+            a
+        };
+        let (a, b) = (shifted(1.0), shifted(2.0));
+        let (fa, fb) = Cholesky::pair(&a, &b).unwrap();
+        let x: Vec<f64> = (0..op.n()).map(|i| (i as f64 * 0.37).cos()).collect();
+        for (f, s) in [(&fa, 1.0), (&fb, 2.0)] {
+            // b = (L + s M) x, solved back to x.
+            let mut rhs = vec![0.0; op.n()];
+            op.apply_stiffness(&x, &mut rhs);
+            for i in 0..op.n() {
+                rhs[i] += s * op.mass[i] * x[i];
+            }
+            let mut rhs = faer::Mat::<f64>::from_fn(op.n(), 1, |i, _| rhs[i]);
+            f.solve_in_place(rhs.as_mut());
+            for i in 0..op.n() {
+                assert!((rhs[(i, 0)] - x[i]).abs() < 1e-10, "s = {s}, row {i}");
+            }
+        }
+        // Two patterns are refused.
+        let other = laplacian(
+            &shapes::icosphere(2, 1.0),
+            &shapes::icosphere(2, 1.0).topology(),
+            LaplacianKind::Cotan,
+        )
+        .unwrap()
+        .stiffness;
+        assert!(matches!(
+            Cholesky::pair(&a, &other),
+            Err(MeshError::SizeMismatch { .. })
         ));
     }
 }
