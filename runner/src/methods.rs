@@ -4,7 +4,7 @@ use anyhow::{Result, bail};
 use mesh_core::Matcher;
 
 /// Names of every registered method, in table order.
-pub const NAMES: [&str; 5] = ["sm1", "sm2", "lb1", "lb2", "gmds"];
+pub const NAMES: [&str; 6] = ["sm1", "sm2", "lb1", "lb2", "gmds", "fm"];
 
 /// Diagnostic methods that fail on purpose (an error, a panic), to check that
 /// a sweep records a failure and goes on; never part of `--all-methods`.
@@ -48,6 +48,9 @@ pub fn matcher(name: &str) -> Result<Box<dyn Matcher>> {
         "lb1" => Box::new(LbMatcher::lb1(LbParams::default())?),
         "lb2" => Box::new(LbMatcher::lb2(LbParams::default())?),
         "gmds" => Box::new(gmds::GmdsMatcher::new(gmds::GmdsParams::default())?),
+        "fm" => Box::new(fmap_matching::FmMatcher::new(
+            fmap_matching::FmParams::default(),
+        )?),
         "x-fail" => Box::new(Failing { panic: false }),
         "x-panic" => Box::new(Failing { panic: true }),
         _ => bail!(

@@ -1,0 +1,66 @@
+//! Time per pair of fm at about 25k vertices: the procedural biped
+//! (`--vertices 25000`) against its first pose renumbered at random, and,
+//! when `../shared/data` is present, the real dog (25,290 vertices) against
+//! its first isometry, and the real horse (19,248) against its first. The null
+//! is prepared once beforehand (eigenbasis and subsample, as a sweep does); the
+//! target's eigenbasis is computed inside the timed region. `*-prepare-null` times that preparation alone.
+
+#![allow(missing_docs, clippy::unwrap_used)]
+
+use creatures::{Creature, CreatureParams};
+use criterion::{Criterion, criterion_group, criterion_main};
+use fmap_matching::{FmMatcher, FmParams};
+use mesh_core::{Matcher, Shape, TriMesh};
+
+fn pairs() -> Vec<(String, TriMesh, TriMesh)> {
+    let b = creatures::build(
+        Creature::Biped,
+        &CreatureParams {
+            vertices: 25000,
+            seed: 2010,
+        },
+    )
+    .unwrap();
+    let n = b.null.n_vertices();
+    let order: Vec<u32> = (0..n as u32).map(|i| (i * 7919) % n as u32).collect();
+    let target = b.poses[0].permuted(&order).unwrap();
+    let mut out = vec![(format!("biped-{n}"), b.null, target)];
+    if let Some(data) = mesh_core::test_data_dir(env!("CARGO_MANIFEST_DIR")) {
+        let d = data.join("shrec10");
+        let x = mesh_core::io::read_mesh(d.join("0002.null.0.off")).unwrap();
+        let y = mesh_core::io::read_mesh(d.join("0002.isometry.1.off")).unwrap();
+        out.push((format!("dog-{}", x.n_vertices()), x, y));
+        let x = mesh_core::io::read_mesh(d.join("0003.null.0.off")).unwrap();
+        let y = mesh_core::io::read_mesh(d.join("0003.isometry.1.off")).unwrap();
+        out.push((format!("horse-{}", x.n_vertices()), x, y));
+    }
+    out
+}
+
+fn bench(c: &mut Criterion) {
+    for (name, x, y) in pairs() {
+        let null = Shape::new(name.clone(), x);
+        let mut g = c.benchmark_group(format!("match-{name}"));
+        g.sample_size(10);
+        {
+            let m = FmMatcher::new(FmParams::default()).unwrap();
+            g.bench_function(format!("{}-prepare-null", m.name()), |bch| {
+                bch.iter(|| {
+                    let fresh = Shape::new("null", null.mesh().clone());
+                    m.prepare(&fresh).unwrap()
+                })
+            });
+            m.prepare(&null).unwrap();
+            g.bench_function(m.name(), |bch| {
+                bch.iter(|| {
+                    let t = Shape::new("target", y.clone());
+                    m.correspond(&null, &t).unwrap()
+                })
+            });
+        }
+        g.finish();
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

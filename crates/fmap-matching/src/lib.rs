@@ -1,0 +1,348 @@
+//! # fmap-matching
+//!
+//! `fm`: a dense matcher beyond SHREC'10, the functional map of Ovsjanikov et
+//! al. (2012) fitted from descriptors and refined by ZoomOut (Melzi et al.
+//! 2019).
+//!
+//! 1. Basis ([`spectral`]): the first `K` (100) eigenfunctions of the
+//!    cotangent Laplacian of each shape, mass-orthonormal for the mass
+//!    divided by the area (so that a global scaling changes nothing); the
+//!    basis is the shape's shared cotangent eigenbasis (LB2 uses its first
+//!    columns).
+//! 2. Descriptors: wave kernel signatures (Aubry et al. 2011) at 100
+//!    log-spaced energies of X's spectrum (the same energies on Y), every 5th
+//!    kept, each scaled to unit norm.
+//! 3. The left-right ambiguity, by hypotheses: the signs and order of the
+//!    first 10 non-constant eigenfunctions are searched as LB does
+//!    ([`mesh_core::alignment::hypotheses`], global point signatures on 1000
+//!    subsample points, Chamfer-scored beam of 6); the direct and the mirrored
+//!    alignment both come out, and each of the best 2 is a separate start.
+//!    Every start is refined alone, so a map cannot mix the two orientations;
+//!    the one with the lower spectral energy wins.
+//! 4. The map ([`fit`]): `C` (`k0 x k0`, 20) minimizing descriptor
+//!    preservation `|C A - B|^2`, Laplacian commutativity and the hypothesis
+//!    as a prior on its first `11 x 11` block (weight 100, so the hypothesis
+//!    decides it and the descriptors the rest). Commutativity with the
+//!    descriptors' multiplication operators and with their orientation
+//!    operators `h -> <n, grad f x grad h>` (Ren et al. 2018) are implemented
+//!    (`w_comm`, `w_orient`) but off by default: with ZoomOut fixed they were
+//!    not measured again, and before, the WKS-only fit averaged the direct and
+//!    mirrored maps while the orientation term's residual at the ground truth
+//!    was 40-95% in the 20-function basis of the real meshes.
+//! 5. ZoomOut ([`zoomout`]) on 2000-point farthest-point subsamples: each
+//!    point of Y to the point of X whose embedding carried by `C^T` is nearest
+//!    its own, `C` again by least squares at a size grown by 4, up to `K`.
+//! 6. Dense map: every vertex of Y to its nearest neighbour in the carried
+//!    embedding at size `K`, searched among the vertices of the subsample
+//!    cells around the image of its own cell (so never an `N x N` search);
+//!    then 3 rounds of `C` from the whole map by the pull-back
+//!    `C = Phi_Y^T M_Y Phi_X[T]` and the dense map again.
+//!
+//! Measured on the ten real SHREC'10 isometry pairs (`docs/results.md`):
+//! average 2.90, every pair under 4 (pyFM's reference run, issue 11: 2.23 and
+//! 1.92 on the dog at strengths 1 and 5, 35.4 and 29.7 on the horse).
+
+//! Cost per pair: the target's eigenbasis, `O(N K E)` for its descriptors,
+//! `O(k0^6)` for the fit (and per operator, when on), `O(S^2 K)` per ZoomOut step on `S`
+//! subsample points, `O(N c K)` for the dense map with `c` candidates per
+//! vertex. Memory `O(N K + S^2)`.
+
+pub mod fit;
+pub mod params;
+pub mod spectral;
+pub mod zoomout;
+
+pub use params::FmParams;
+
+use faer::Mat;
+use mesh_core::alignment::hypotheses;
+use mesh_core::sampling::{Euclidean, farthest_point_sampling};
+use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape};
+use rayon::prelude::*;
+use spectral::Spectral;
+use std::sync::Arc;
+
+/// Points of the subsample on which sign hypotheses are scored.
+const SIGN_POINTS: usize = 1000;
+/// Eigenfunctions (after the constant one) whose signs and order are searched.
+const SIGN_DIMS: usize = 10;
+/// Neighbouring eigenfunctions may trade places below this eigenvalue ratio.
+const SWAP_RATIO: f64 = 1.1;
+
+/// A shape's spectral data and subsample, computed once.
+#[derive(Debug)]
+pub struct Prepared {
+    /// Basis and mass.
+    pub spectral: Spectral,
+    /// Subsample vertices (Euclidean farthest points from vertex 0).
+    pub sample: Vec<u32>,
+    /// For every vertex, the index of its subsample cell.
+    pub cell: Vec<u32>,
+    /// Vertices of each cell.
+    pub members: Vec<Vec<u32>>,
+    /// Cells sharing an edge with each cell (itself included).
+    pub adjacent: Vec<Vec<u32>>,
+    /// `S x K` basis rows at the subsample.
+    pub phi_sample: Mat<f64>,
+}
+
+/// The rows of `m`, one after the other.
+fn rows_of(m: faer::MatRef<'_, f64>) -> Vec<f64> {
+    let (n, k) = (m.nrows(), m.ncols());
+    let mut out = vec![0.0; n * k];
+    for j in 0..k {
+        for i in 0..n {
+            out[i * k + j] = m[(i, j)];
+        }
+    }
+    out
+}
+
+/// A functional map and the subsample map it came with.
+#[derive(Clone, Debug)]
+pub struct MapEstimate {
+    /// `C` (`k_max x k_max`, coefficients on X to coefficients on Y).
+    pub c: Mat<f64>,
+    /// Each subsample point of Y to a subsample point of X (indices into the
+    /// subsamples).
+    pub map: Vec<u32>,
+    /// The fitted `k_init x k_init` map ZoomOut started from.
+    pub c0: Mat<f64>,
+}
+
+/// The functional-map matcher.
+#[derive(Clone, Debug)]
+pub struct FmMatcher {
+    params: FmParams,
+}
+
+impl FmMatcher {
+    /// With validated parameters.
+    pub fn new(params: FmParams) -> Result<Self, MatchError> {
+        params.validate()?;
+        Ok(Self { params })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &FmParams {
+        &self.params
+    }
+
+    /// A shape's prepared data (cached).
+    pub fn prepared(&self, shape: &Shape) -> Result<Arc<Prepared>, MatchError> {
+        let p = &self.params;
+        let key = format!("fmap/{}/{}", p.k_max, p.subsample);
+        shape.cache().get_or_try_insert(&key, || {
+            let mesh = shape.mesh();
+            let n = mesh.n_vertices();
+            if n < p.k_max + 1 {
+                return Err(MatchError::Failed {
+                    reason: format!(
+                        "the mesh has {n} vertices, too few for {} eigenfunctions",
+                        p.k_max
+                    ),
+                });
+            }
+            let spectral = Spectral::new(shape, p.k_max)?;
+            let count = p.subsample.min(n);
+            let s = farthest_point_sampling(&Euclidean::new(mesh.positions()), count, 0)?;
+            let mut members = vec![Vec::new(); count];
+            for (v, &c) in s.nearest.iter().enumerate() {
+                members[c as usize].push(v as u32);
+            }
+            let topo = shape.topology()?;
+            let mut adjacent: Vec<Vec<u32>> = (0..count as u32).map(|c| vec![c]).collect();
+            for e in &topo.edges {
+                let (a, b) = (s.nearest[e[0] as usize], s.nearest[e[1] as usize]);
+                if a != b {
+                    adjacent[a as usize].push(b);
+                    adjacent[b as usize].push(a);
+                }
+            }
+            for a in &mut adjacent {
+                a.sort_unstable();
+                a.dedup();
+            }
+            let phi_sample = Mat::from_fn(count, p.k_max, |r, j| {
+                spectral.phi[(s.samples[r] as usize, j)]
+            });
+            Ok::<_, MatchError>(Prepared {
+                spectral,
+                sample: s.samples,
+                cell: s.nearest,
+                members,
+                adjacent,
+                phi_sample,
+            })
+        })
+    }
+
+    /// The functional map `C` (`k_max x k_max`, coefficients on X to
+    /// coefficients on Y) and the subsample map, before the dense map.
+    pub fn functional_map(&self, null: &Shape, target: &Shape) -> Result<MapEstimate, MatchError> {
+        let p = &self.params;
+        let x = self.prepared(null)?;
+        let y = self.prepared(target)?;
+        let (sx, sy) = (&x.spectral, &y.spectral);
+        // Descriptors at X's energies.
+        let k = p.k_max;
+        let (e_min, e_max) = (
+            sx.values[1].max(1e-12).ln(),
+            sx.values[k - 1].max(1e-12).ln(),
+        );
+        let sigma = 7.0 * (e_max - e_min) / p.energies as f64;
+        let (lo, hi) = (e_min + 2.0 * sigma, e_max - 2.0 * sigma);
+        let all: Vec<f64> = (0..p.energies)
+            .map(|i| lo + (hi - lo) * i as f64 / (p.energies - 1) as f64)
+            .collect();
+        let energies: Vec<f64> = all.iter().step_by(p.descriptor_step).copied().collect();
+        let e = energies.len();
+        let (fx, fy) = rayon::join(
+            || sx.wks(&energies, sigma, k),
+            || sy.wks(&energies, sigma, k),
+        );
+        let k0 = p.k_init;
+        let a = sx.project(&fx, e, k0);
+        let b = sy.project(&fy, e, k0);
+        let operators: Vec<(Mat<f64>, Mat<f64>, f64)> = (0..e)
+            .into_par_iter()
+            .flat_map_iter(|c| {
+                let mut v = Vec::new();
+                if p.w_comm > 0.0 {
+                    v.push((
+                        sx.multiplication(&fx, e, c, k0),
+                        sy.multiplication(&fy, e, c, k0),
+                        p.w_comm,
+                    ));
+                }
+                if p.w_orient > 0.0 {
+                    v.push((
+                        spectral::orientation(null, sx, &fx, e, c, k0),
+                        spectral::orientation(target, sy, &fy, e, c, k0),
+                        p.w_orient,
+                    ));
+                }
+                v
+            })
+            .collect();
+        // Sign and order hypotheses of the first eigenfunctions (global point
+        // signatures on the first points of the subsample), each a prior on
+        // the fit; every hypothesis is refined by ZoomOut and the lowest
+        // spectral energy wins.
+        let m = SIGN_DIMS.min(k0 - 1);
+        let gps = |s: &Spectral, prep: &Prepared, dims: usize| -> Vec<f64> {
+            prep.sample
+                .iter()
+                .take(SIGN_POINTS)
+                .flat_map(|&v| {
+                    (1..=dims).map(move |j| s.phi[(v as usize, j)] / s.values[j].max(1e-300).sqrt())
+                })
+                .collect()
+        };
+        let xs = gps(sx, &x, m);
+        let ys = gps(sy, &y, m + 1);
+        let swappable: Vec<bool> = (0..m)
+            .map(|j| {
+                let close = |v: &[f64]| v[j + 2] < SWAP_RATIO * v[j + 1];
+                close(&sx.values) || close(&sy.values)
+            })
+            .collect();
+        let hyps = hypotheses(&xs, m, &ys, m + 1, &swappable, p.beam.max(p.hypotheses));
+        let mut best: Option<(f64, MapEstimate)> = None;
+        for h in hyps.iter().take(p.hypotheses) {
+            let mut ch = Mat::zeros(m + 1, m + 1);
+            ch[(0, 0)] = 1.0;
+            for (j, &(col, sign)) in h.columns.iter().enumerate() {
+                if col < m {
+                    ch[(col + 1, j + 1)] = sign;
+                }
+            }
+            let c0 = fit::fit(&fit::Terms {
+                a: &a,
+                b: &b,
+                lx: &sx.values[..k0],
+                ly: &sy.values[..k0],
+                w_lap: p.w_lap,
+                operators: operators.clone(),
+                prior: Some((ch, m + 1, p.w_prior)),
+            })?;
+            let (c, map) =
+                zoomout::zoomout(x.phi_sample.as_ref(), y.phi_sample.as_ref(), &c0, k, p.step)?;
+            let e = zoomout::energy(x.phi_sample.as_ref(), y.phi_sample.as_ref(), &c, &map);
+            if best.as_ref().is_none_or(|b| e < b.0) {
+                best = Some((e, MapEstimate { c, map, c0 }));
+            }
+        }
+        best.map(|b| b.1).ok_or_else(|| MatchError::Failed {
+            reason: "no sign hypothesis".into(),
+        })
+    }
+}
+
+impl Matcher for FmMatcher {
+    fn name(&self) -> &str {
+        "fm"
+    }
+
+    fn density(&self) -> Density {
+        Density::Dense
+    }
+
+    fn prepare(&self, shape: &Shape) -> Result<(), MatchError> {
+        self.prepared(shape).map(|_| ())
+    }
+
+    fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+        let MapEstimate {
+            mut c,
+            map: sub_map,
+            ..
+        } = self.functional_map(null, target)?;
+        let x = self.prepared(null)?;
+        let y = self.prepared(target)?;
+        let k = c.nrows();
+        let px = &x.spectral.phi;
+        let ny = target.mesh().n_vertices();
+        // First dense map: each vertex of Y searched around its cell's image.
+        let mut map: Vec<u32> = (0..ny)
+            .map(|v| x.sample[sub_map[y.cell[v] as usize] as usize])
+            .collect();
+        // Dense rounds: nearest neighbours among the cells around the current
+        // image, then C from the whole map with the mass (the pull-back
+        // C = Phi_Y^T M_Y Phi_X[T]).
+        // Y's embedding by rows (contiguous), once.
+        let py = rows_of(y.spectral.phi.subcols(0, k));
+        let weighted = Mat::from_fn(ny, k, |v, i| y.spectral.phi[(v, i)] * y.spectral.mass[v]);
+        for round in 0..=self.params.dense_rounds {
+            // X's embedding carried by C^T, Y's as it is (see `zoomout`).
+            let q = rows_of((px.subcols(0, k) * c.transpose()).as_ref());
+            let next: Vec<u32> = (0..ny)
+                .into_par_iter()
+                .map(|v| {
+                    let image = x.cell[map[v] as usize] as usize;
+                    let yv = &py[v * k..(v + 1) * k];
+                    let mut best = (f64::INFINITY, map[v]);
+                    for &cell in &x.adjacent[image] {
+                        for &u in &x.members[cell as usize] {
+                            let xu = &q[u as usize * k..(u as usize + 1) * k];
+                            let d: f64 = yv.iter().zip(xu).map(|(a, b)| (a - b) * (a - b)).sum();
+                            if d < best.0 {
+                                best = (d, u);
+                            }
+                        }
+                    }
+                    best.1
+                })
+                .collect();
+            let settled = next == map;
+            map = next;
+            if settled || round == self.params.dense_rounds {
+                break;
+            }
+            // The pull-back C = Phi_Y^T M_Y Phi_X[T].
+            let pulled = Mat::from_fn(ny, k, |v, j| px[(map[v] as usize, j)]);
+            c = weighted.transpose() * &pulled;
+        }
+        Ok(Correspondence::dense(&map))
+    }
+}

@@ -1,0 +1,108 @@
+//! Parameters of the functional-map matcher.
+
+use mesh_core::{MatchError, MeshError};
+
+/// Parameters, with the defaults used in the benchmark.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FmParams {
+    /// Eigenfunctions of the cotangent Laplacian, the constant one included:
+    /// the size ZoomOut ends at (default 100).
+    pub k_max: usize,
+    /// Size of the map fitted from descriptors (default 20).
+    pub k_init: usize,
+    /// Growth of the map per ZoomOut step (default 4).
+    pub step: usize,
+    /// Wave kernel signature energies (default 100; every `descriptor_step`-th
+    /// is used).
+    pub energies: usize,
+    /// Descriptors kept: every this many energies (default 5, so 20).
+    pub descriptor_step: usize,
+    /// Weight of the Laplacian commutativity (default 1).
+    pub w_lap: f64,
+    /// Weight of the descriptor commutativity (default 0: see the crate docs).
+    pub w_comm: f64,
+    /// Weight of the orientation term (default 0: see the crate docs).
+    pub w_orient: f64,
+    /// Farthest-point subsample of each shape ZoomOut runs on (default 2000).
+    pub subsample: usize,
+    /// Weight of the sign-and-order prior on the first eigenfunctions
+    /// (default 100: the prior decides the first block of `C`).
+    pub w_prior: f64,
+    /// Hypotheses kept per step of the sign search (default 6).
+    pub beam: usize,
+    /// Hypotheses refined by ZoomOut; the lowest spectral energy wins
+    /// (default 2).
+    pub hypotheses: usize,
+    /// ZoomOut rounds at full size on the whole meshes after the subsample
+    /// (default 3).
+    pub dense_rounds: usize,
+}
+
+impl Default for FmParams {
+    fn default() -> Self {
+        Self {
+            k_max: 100,
+            k_init: 20,
+            step: 4,
+            energies: 100,
+            descriptor_step: 5,
+            w_lap: 1.0,
+            w_comm: 0.0,
+            w_orient: 0.0,
+            subsample: 2000,
+            w_prior: 100.0,
+            beam: 6,
+            hypotheses: 2,
+            dense_rounds: 3,
+        }
+    }
+}
+
+impl FmParams {
+    /// Check every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), MatchError> {
+        let bad = |name: &'static str, reason: String| {
+            Err(MatchError::from(MeshError::InvalidParameter {
+                name,
+                reason,
+            }))
+        };
+        if !(2..=40).contains(&self.k_init) {
+            return bad("k_init", format!("must lie in 2..=40, got {}", self.k_init));
+        }
+        if !(self.k_init..=300).contains(&self.k_max) {
+            return bad(
+                "k_max",
+                format!("must lie in k_init..=300, got {}", self.k_max),
+            );
+        }
+        if self.step == 0 {
+            return bad("step", "must be at least 1".into());
+        }
+        if self.energies < 2 || self.descriptor_step == 0 || self.descriptor_step > self.energies {
+            return bad(
+                "energies",
+                format!(
+                    "need at least 2 energies and 1 <= descriptor_step <= energies, got {} and {}",
+                    self.energies, self.descriptor_step
+                ),
+            );
+        }
+        for (name, w) in [
+            ("w_lap", self.w_lap),
+            ("w_comm", self.w_comm),
+            ("w_orient", self.w_orient),
+        ] {
+            if !(w >= 0.0 && w.is_finite()) {
+                return bad(name, format!("must be finite and >= 0, got {w}"));
+            }
+        }
+        if self.subsample < 10 {
+            return bad(
+                "subsample",
+                format!("must be at least 10, got {}", self.subsample),
+            );
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,69 @@
+//! Self-matching: a creature matched to a randomly renumbered copy of itself.
+//! Issue 11 asks for every vertex exact (or every one mirrored); fm gets 98-99%
+//! exact and the rest within 4 mean edge lengths of the truth, which is what
+//! this test holds it to until the last few settle.
+
+#![allow(clippy::unwrap_used)] // test helpers: a failure is a failed test
+
+use creatures::{Creature, CreatureParams};
+use fmap_matching::{FmMatcher, FmParams};
+use mesh_core::{Matcher, Shape, SurfacePoint};
+
+#[test]
+fn a_permuted_copy_is_recovered_to_within_a_few_edges() {
+    for c in [Creature::Biped, Creature::Quadruped, Creature::LongNeck] {
+        let b = creatures::build(
+            c,
+            &CreatureParams {
+                vertices: 3000,
+                seed: 5,
+            },
+        )
+        .unwrap();
+        let x = b.null;
+        let order = mesh_core::shapes::permutation(x.n_vertices(), 23);
+        let y = x.permuted(&order).unwrap();
+        let sym = mesh_core::symmetry::mirror_map(&x, Some(mesh_core::symmetry::Axis::X), 0.0)
+            .unwrap()
+            .map;
+        let (sx, sy) = (Shape::new("x", x.clone()), Shape::new("y", y));
+        let m = FmMatcher::new(FmParams::default()).unwrap();
+        let corr = m.correspond(&sx, &sy).unwrap();
+        corr.validate(sy.mesh(), &x).unwrap();
+        assert_eq!(corr.pairs.len(), x.n_vertices());
+        let h = mesh_core::mesh::mean_edge_length(x.positions(), &x.topology().edges);
+        // Per reading (direct, mirrored): vertices exact, and the largest
+        // distance of the others from their truth, in mean edge lengths.
+        let mut exact = [0usize; 2];
+        let mut worst = [0.0f64; 2];
+        for (py, px) in &corr.pairs {
+            let (SurfacePoint::Vertex(yv), SurfacePoint::Vertex(xv)) = (py, px) else {
+                panic!("fm returns vertex pairs");
+            };
+            let truth = order[yv.idx()];
+            for (r, t) in [truth, sym[truth as usize]].into_iter().enumerate() {
+                let d =
+                    mesh_core::geometry::dist(x.positions()[xv.idx()], x.positions()[t as usize]);
+                exact[r] += usize::from(xv.0 == t);
+                worst[r] = worst[r].max(d / h);
+            }
+        }
+        let r = usize::from(exact[1] > exact[0]);
+        let n = corr.pairs.len();
+        eprintln!(
+            "{}: {} of {n} exact ({}), the others within {:.2} mean edges",
+            c.name(),
+            exact[r],
+            ["direct", "mirrored"][r],
+            worst[r]
+        );
+        // Not exact yet (issue 11): a few vertices, next to their truth.
+        assert!(
+            exact[r] as f64 >= 0.98 * n as f64 && worst[r] <= 4.0,
+            "{}: {} of {n} exact, others within {:.2} mean edges",
+            c.name(),
+            exact[r],
+            worst[r]
+        );
+    }
+}
