@@ -36,19 +36,6 @@ use crate::heap::IndexedHeap;
 use crate::source::Source;
 use mesh_core::{FaceId, Result, Topology, TriMesh, geometry};
 
-/// What an update reads of one face, kept together in memory.
-#[derive(Clone, Copy, Debug)]
-struct Tri {
-    /// Corner vertices.
-    v: [u32; 3],
-    /// `len[k]`: length of the edge opposite corner `k`.
-    len: [f64; 3],
-    /// `xy[k]`: corner `k` laid in the plane with the opposite edge on the x
-    /// axis (`A = (0, 0)` at corner `k + 1`, `B = (|AB|, 0)` at corner `k + 2`),
-    /// `y >= 0`.
-    xy: [[f64; 2]; 3],
-}
-
 /// One face seen from one of its corners `v`: what accepting `v` reads to
 /// update the face's two other corners, stored with `v`'s other incidences so
 /// that accepting a vertex reads one contiguous block (reading the face records
@@ -64,14 +51,17 @@ struct Incidence {
     /// `len[k]`: length of the edge opposite local corner `k`.
     len: [f64; 3],
     /// `xy[k - 1]`: local corner `k` (1 or 2) laid in the plane with the opposite
-    /// edge on the x axis, as in [`Tri::xy`].
+    /// edge on the x axis (`A = (0, 0)` at corner `k + 1`, `B = (|AB|, 0)` at
+    /// corner `k + 2`), `y >= 0`.
     xy: [[f64; 2]; 2],
 }
 
 /// Fast marching on one mesh.
 #[derive(Clone, Debug)]
 pub struct FastMarching {
-    tris: Vec<Tri>,
+    /// Per face, `len[k]`: length of the edge opposite corner `k` (read by the
+    /// obtuse unfolding; the incidences hold their own copies).
+    len: Vec<[f64; 3]>,
     vf_off: Vec<u32>,
     /// The faces around each vertex (`vf_off[v]..vf_off[v + 1]`).
     vf: Vec<Incidence>,
@@ -86,7 +76,7 @@ pub struct FastMarching {
 impl FastMarching {
     /// Prepare `mesh`.
     pub fn new(mesh: &TriMesh, topo: &Topology) -> Self {
-        let faces = mesh.faces().to_vec();
+        let faces = mesh.faces();
         let len: Vec<[f64; 3]> = (0..faces.len())
             .map(|f| {
                 let c = mesh.face_corners(f);
@@ -136,28 +126,21 @@ impl FastMarching {
                 out
             })
             .collect();
-        let tris: Vec<Tri> = (0..faces.len())
-            .map(|f| Tri {
-                v: faces[f],
-                len: len[f],
-                xy: layout[f],
-            })
-            .collect();
         let incidences = vf
             .iter()
             .map(|&fk| {
                 let (f, kv) = ((fk >> 2) as usize, (fk & 3) as usize);
-                let t = &tris[f];
+                let (t, l, xy) = (&faces[f], &len[f], &layout[f]);
                 let g = |k: usize| (kv + k) % 3;
                 Incidence {
-                    other: [t.v[g(1)], t.v[g(2)]],
-                    len: [t.len[g(0)], t.len[g(1)], t.len[g(2)]],
-                    xy: [t.xy[g(1)], t.xy[g(2)]],
+                    other: [t[g(1)], t[g(2)]],
+                    len: [l[g(0)], l[g(1)], l[g(2)]],
+                    xy: [xy[g(1)], xy[g(2)]],
                 }
             })
             .collect();
         Self {
-            tris,
+            len,
             vf_off: topo.vertex_faces.offsets().to_vec(),
             vf: incidences,
             vf_face: vf,
@@ -207,7 +190,7 @@ impl FastMarching {
             }
             // Read the incidences of the vertex likely to be accepted next, so
             // that their cache misses overlap this vertex's updates.
-            if let Some(w) = heap.peek(0) {
+            if let Some(w) = heap.peek() {
                 let (i, j) = (
                     self.vf_off[w as usize] as usize,
                     self.vf_off[w as usize + 1] as usize,
@@ -281,15 +264,16 @@ impl FastMarching {
         if g == u32::MAX {
             return None;
         }
-        let tri = self.tris[f].v;
+        let faces = self.mesh.faces();
+        let tri = faces[f];
         let (a, b) = (tri[(kc + 1) % 3], tri[(kc + 2) % 3]);
-        let tg = self.tris[g as usize].v;
+        let tg = faces[g as usize];
         let kd = (0..3).find(|&k| tg[k] != a && tg[k] != b)?;
         let d = tg[kd] as usize;
         if !t[d].is_finite() {
             return None;
         }
-        let lg = self.tris[g as usize].len;
+        let lg = self.len[g as usize];
         let ka_g = (0..3).find(|&k| tg[k] == a)?;
         let kb_g = (0..3).find(|&k| tg[k] == b)?;
         let ab = lg[kd];

@@ -37,11 +37,10 @@ impl IndexedHeap {
         self.sift_up(i);
     }
 
-    /// The vertex at position `i` of the heap (0: the smallest key; 1 and 2:
-    /// the candidates for the next smallest), left in place.
+    /// The vertex with the smallest key, left in place.
     #[inline]
-    pub(crate) fn peek(&self, i: usize) -> Option<u32> {
-        self.heap.get(i).map(|e| e.1)
+    pub(crate) fn peek(&self) -> Option<u32> {
+        self.heap.first().map(|e| e.1)
     }
 
     /// Remove and return the vertex with the smallest key.
