@@ -50,7 +50,7 @@ pub struct Terms<'a> {
     /// Weight of the Laplacian commutativity.
     pub w_lap: f64,
     /// Operator pairs `(P on X, Q on Y, weight)`.
-    pub operators: Vec<(Mat<f64>, Mat<f64>, f64)>,
+    pub operators: &'a [(Mat<f64>, Mat<f64>, f64)],
     /// A prior `(C_h, m, w)`: `w |C[..m, ..m] - C_h|^2` (an alignment of the
     /// first eigenfunctions by sign and order).
     pub prior: Option<(Mat<f64>, usize, f64)>,
@@ -86,7 +86,7 @@ pub fn fit(t: &Terms<'_>) -> Result<Mat<f64>, MatchError> {
             }
         }
     }
-    for (p, q, w) in &t.operators {
+    for (p, q, w) in t.operators {
         let c = commutator(p, q);
         n += (c.transpose() * &c) * faer::Scale(*w);
     }
@@ -151,7 +151,7 @@ mod tests {
             lx: &lx,
             ly: &lx,
             w_lap: 1.0,
-            operators: vec![(p, q, 1.0)],
+            operators: &[(p, q, 1.0)],
             prior: None,
         })
         .unwrap();

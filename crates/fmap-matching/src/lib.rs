@@ -106,8 +106,6 @@ pub struct MapEstimate {
     /// Each subsample point of Y to a subsample point of X (indices into the
     /// subsamples).
     pub map: Vec<u32>,
-    /// The fitted `k_init x k_init` map ZoomOut started from.
-    pub c0: Mat<f64>,
 }
 
 /// The functional-map matcher.
@@ -263,14 +261,14 @@ impl FmMatcher {
                 lx: &sx.values[..k0],
                 ly: &sy.values[..k0],
                 w_lap: p.w_lap,
-                operators: operators.clone(),
+                operators: &operators,
                 prior: Some((ch, m + 1, p.w_prior)),
             })?;
             let (c, map) =
                 zoomout::zoomout(x.phi_sample.as_ref(), y.phi_sample.as_ref(), &c0, k, p.step)?;
             let e = zoomout::energy(x.phi_sample.as_ref(), y.phi_sample.as_ref(), &c, &map);
             if best.as_ref().is_none_or(|b| e < b.0) {
-                best = Some((e, MapEstimate { c, map, c0 }));
+                best = Some((e, MapEstimate { c, map }));
             }
         }
         best.map(|b| b.1).ok_or_else(|| MatchError::Failed {
@@ -296,7 +294,6 @@ impl Matcher for FmMatcher {
         let MapEstimate {
             mut c,
             map: sub_map,
-            ..
         } = self.functional_map(null, target)?;
         let x = self.prepared(null)?;
         let y = self.prepared(target)?;
