@@ -18,6 +18,7 @@ pub mod mapfile;
 pub mod measure;
 pub mod real;
 pub mod tables;
+pub mod timing;
 
 pub use error::{BenchError, Result};
 pub use fields::FieldCache;

@@ -7,31 +7,14 @@
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
-use creatures::{Creature, CreatureParams};
 use criterion::{Criterion, criterion_group, criterion_main};
 use lb_matching::{LbMatcher, LbParams};
-use mesh_core::{Matcher, Shape, TriMesh};
+use mesh_core::{Matcher, Shape};
 
-fn pairs() -> Vec<(String, TriMesh, TriMesh)> {
-    let b = creatures::build(
-        Creature::Biped,
-        &CreatureParams {
-            vertices: 25000,
-            seed: 2010,
-        },
-    )
-    .unwrap();
-    let n = b.null.n_vertices();
-    let order: Vec<u32> = (0..n as u32).map(|i| (i * 7919) % n as u32).collect();
-    let target = b.poses[0].permuted(&order).unwrap();
-    let mut out = vec![(format!("biped-{n}"), b.null, target)];
-    if let Some(data) = mesh_core::test_data_dir(env!("CARGO_MANIFEST_DIR")) {
-        let d = data.join("shrec10");
-        let x = mesh_core::io::read_mesh(d.join("0002.null.0.off")).unwrap();
-        let y = mesh_core::io::read_mesh(d.join("0002.isometry.1.off")).unwrap();
-        out.push((format!("dog-{}", x.n_vertices()), x, y));
-    }
-    out
+fn pairs() -> Vec<benchmark::timing::TimingPair> {
+    let data = mesh_core::test_data_dir(env!("CARGO_MANIFEST_DIR"));
+    let shrec10 = data.map(|d| d.join("shrec10"));
+    benchmark::timing::timing_pairs(shrec10.as_deref(), &[2]).unwrap()
 }
 
 fn bench(c: &mut Criterion) {

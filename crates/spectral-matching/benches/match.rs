@@ -5,25 +5,16 @@
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
-use creatures::{Creature, CreatureParams};
 use criterion::{Criterion, criterion_group, criterion_main};
 use mesh_core::{Matcher, Shape};
 use spectral_matching::{SmParams, SpectralMatcher};
 
 fn bench(c: &mut Criterion) {
-    let b = creatures::build(
-        Creature::Biped,
-        &CreatureParams {
-            vertices: 25000,
-            seed: 2010,
-        },
-    )
-    .unwrap();
-    let n = b.null.n_vertices();
-    let order: Vec<u32> = (0..n as u32).map(|i| (i * 7919) % n as u32).collect();
-    let target = b.poses[0].permuted(&order).unwrap();
-    let null = Shape::new("biped", b.null);
-    let mut g = c.benchmark_group(format!("match-biped-{n}"));
+    let (name, x, target) = benchmark::timing::timing_pairs(None, &[])
+        .unwrap()
+        .remove(0);
+    let null = Shape::new(name.clone(), x);
+    let mut g = c.benchmark_group(format!("match-{name}"));
     g.sample_size(10);
     for m in [
         SpectralMatcher::sm1(SmParams::default()).unwrap(),

@@ -1,0 +1,42 @@
+//! The pairs the method crates' criterion benches time, built in one place so
+//! that every method's time per pair is measured on the same shapes.
+
+use crate::Result;
+use creatures::{Creature, CreatureParams};
+use mesh_core::TriMesh;
+use std::path::Path;
+
+/// A named pair `(name, X, Y)`: the null and the shape matched to it.
+pub type TimingPair = (String, TriMesh, TriMesh);
+
+/// The procedural biped at about 25k vertices (`--vertices 25000`, seed 2010)
+/// against its first pose renumbered by `i -> 7919 i mod n`, named
+/// `biped-<n>`; then, for each SHREC'10 shape in `real_shapes` when `shrec10`
+/// is given, its null against its first isometry, named `dog-<n>` (0002),
+/// `horse-<n>` (0003) or `shape<id>-<n>`.
+pub fn timing_pairs(shrec10: Option<&Path>, real_shapes: &[u16]) -> Result<Vec<TimingPair>> {
+    let b = creatures::build(
+        Creature::Biped,
+        &CreatureParams {
+            vertices: 25000,
+            seed: 2010,
+        },
+    )?;
+    let n = b.null.n_vertices();
+    let order: Vec<u32> = (0..n as u32).map(|i| (i * 7919) % n as u32).collect();
+    let target = b.poses[0].permuted(&order)?;
+    let mut out = vec![(format!("biped-{n}"), b.null, target)];
+    if let Some(d) = shrec10 {
+        for &shape in real_shapes {
+            let x = mesh_core::io::read_mesh(d.join(format!("{shape:04}.null.0.off")))?;
+            let y = mesh_core::io::read_mesh(d.join(format!("{shape:04}.isometry.1.off")))?;
+            let name = match shape {
+                2 => "dog".to_string(),
+                3 => "horse".to_string(),
+                s => format!("shape{s}"),
+            };
+            out.push((format!("{name}-{}", x.n_vertices()), x, y));
+        }
+    }
+    Ok(out)
+}
