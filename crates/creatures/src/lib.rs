@@ -286,3 +286,32 @@ pub fn build(creature: Creature, params: &CreatureParams) -> Result<Built, MeshE
         scheme: (levels, split),
     })
 }
+
+/// A creature's null and a copy of it with its vertices renumbered at random:
+/// what the method crates' self-matching tests match.
+#[derive(Clone, Debug)]
+pub struct PermutedCopy {
+    /// The null.
+    pub x: TriMesh,
+    /// The renumbered copy: its vertex `i` is vertex `order[i]` of `x`.
+    pub y: TriMesh,
+    /// See `y`.
+    pub order: Vec<u32>,
+    /// The null's mirror map (`sym[v]` the vertex mirror to `v`; the creatures
+    /// are exactly symmetric in x).
+    pub sym: Vec<u32>,
+}
+
+/// `creature` built with `params`, renumbered by
+/// [`mesh_core::shapes::permutation`] with `permutation_seed`.
+pub fn permuted_copy(
+    creature: Creature,
+    params: &CreatureParams,
+    permutation_seed: u64,
+) -> Result<PermutedCopy, MeshError> {
+    let x = build(creature, params)?.null;
+    let order = mesh_core::shapes::permutation(x.n_vertices(), permutation_seed);
+    let y = x.permuted(&order)?;
+    let sym = mesh_core::symmetry::mirror_map(&x, Some(mesh_core::symmetry::Axis::X), 0.0)?.map;
+    Ok(PermutedCopy { x, y, order, sym })
+}

@@ -139,3 +139,28 @@ fn resolution_out_of_range_is_refused() {
         .to_string();
     assert!(e.contains("vertices") && e.contains("2000"), "{e}");
 }
+
+#[test]
+fn a_permuted_copy_is_the_null_renumbered_with_its_mirror_map() {
+    let params = CreatureParams {
+        vertices: 3000,
+        seed: 5,
+    };
+    let p = creatures::permuted_copy(Creature::Quadruped, &params, 23).unwrap();
+    assert_eq!(
+        p.x,
+        creatures::build(Creature::Quadruped, &params).unwrap().null
+    );
+    assert_eq!(p.y.n_vertices(), p.x.n_vertices());
+    for (i, &o) in p.order.iter().enumerate() {
+        assert_eq!(p.y.positions()[i], p.x.positions()[o as usize]);
+    }
+    for (v, &w) in p.sym.iter().enumerate() {
+        assert_eq!(p.sym[w as usize] as usize, v);
+        let (a, b) = (p.x.positions()[v], p.x.positions()[w as usize]);
+        assert!(
+            (a[0] + b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9,
+            "{v}"
+        );
+    }
+}

@@ -12,20 +12,15 @@ use mesh_core::{Matcher, Shape, SurfacePoint};
 #[test]
 fn a_permuted_copy_is_recovered_to_within_a_few_edges() {
     for c in [Creature::Biped, Creature::Quadruped, Creature::LongNeck] {
-        let b = creatures::build(
+        let creatures::PermutedCopy { x, y, order, sym } = creatures::permuted_copy(
             c,
             &CreatureParams {
                 vertices: 3000,
                 seed: 5,
             },
+            23,
         )
         .unwrap();
-        let x = b.null;
-        let order = mesh_core::shapes::permutation(x.n_vertices(), 23);
-        let y = x.permuted(&order).unwrap();
-        let sym = mesh_core::symmetry::mirror_map(&x, Some(mesh_core::symmetry::Axis::X), 0.0)
-            .unwrap()
-            .map;
         let (sx, sy) = (Shape::new("x", x.clone()), Shape::new("y", y));
         let m = FmMatcher::new(FmParams::default()).unwrap();
         let corr = m.correspond(&sx, &sy).unwrap();
