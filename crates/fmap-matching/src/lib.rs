@@ -32,21 +32,28 @@
 //! 5. ZoomOut ([`zoomout`]) on 2000-point farthest-point subsamples: each
 //!    point of Y to the point of X whose embedding carried by `C^T` is nearest
 //!    its own, `C` again by least squares at a size grown by 4, up to `K`.
-//! 6. Dense map: every vertex of Y to its nearest neighbour in the carried
-//!    embedding at size `K`, searched among the vertices of the subsample
-//!    cells around the image of its own cell (so never an `N x N` search);
-//!    then 3 rounds of `C` from the whole map by the pull-back
-//!    `C = Phi_Y^T M_Y Phi_X[T]` and the dense map again.
+//! 6. Dense map ([`dense`]): every vertex of Y to its nearest neighbour in
+//!    the carried embedding at size `K`, searched within half a wavelength
+//!    `2 pi / sqrt(lambda_K)` of its current image (a union of subsample
+//!    cells, so never an `N x N` search, and wide enough to pass the side
+//!    lobes of the band-limited embedding); then up to 3 rounds of `C` from
+//!    the whole map by the pull-back `C = Phi_Y^T M_Y Phi_X[T]` and the dense
+//!    map again, until it settles. A permuted copy comes out exact.
 //!
 //! Measured on the ten real SHREC'10 isometry pairs (`docs/results.md`):
-//! average 2.90, every pair under 4 (pyFM's reference run, issue 11: 2.23 and
-//! 1.92 on the dog at strengths 1 and 5, 35.4 and 29.7 on the horse).
+//! average 2.82, every pair under 4 (pyFM's reference run, issue 11: 2.23 and
+//! 1.92 on the dog at strengths 1 and 5, 35.4 and 29.7 on the horse). The
+//! nearest-neighbour map of the ground truth's own `C` at `K = 100` averages
+//! 2.07 there (`examples/oracle.rs`): most of what is left is the dense map's
+//! recovery, not the functional map.
 
 //! Cost per pair: the target's eigenbasis, `O(N K E)` for its descriptors,
 //! `O(k0^6)` for the fit (and per operator, when on), `O(S^2 K)` per ZoomOut step on `S`
-//! subsample points, `O(N c K)` for the dense map with `c` candidates per
-//! vertex. Memory `O(N K + S^2)`.
+//! subsample points, `O(N c K)` per dense round with `c` candidates per
+//! vertex (the vertices within the window; the `candidates_per_vertex`
+//! diagnostic). Memory `O(N K + S^2)`.
 
+pub mod dense;
 pub mod fit;
 pub mod params;
 pub mod spectral;
@@ -82,6 +89,10 @@ pub struct Prepared {
     pub members: Vec<Vec<u32>>,
     /// Cells sharing an edge with each cell (itself included).
     pub adjacent: Vec<Vec<u32>>,
+    /// Cells searched around each cell by the dense map: those within
+    /// `search_radius` wavelengths of the `K`-th eigenfunction
+    /// ([`dense::neighbourhoods`]).
+    pub hoods: Vec<Vec<u32>>,
     /// `S x K` basis rows at the subsample.
     pub phi_sample: Mat<f64>,
 }
@@ -129,7 +140,7 @@ impl FmMatcher {
     /// A shape's prepared data (cached).
     pub fn prepared(&self, shape: &Shape) -> Result<Arc<Prepared>, MatchError> {
         let p = &self.params;
-        let key = format!("fmap/{}/{}", p.k_max, p.subsample);
+        let key = format!("fmap/{}/{}/{}", p.k_max, p.subsample, p.search_radius);
         shape.cache().get_or_try_insert(&key, || {
             let mesh = shape.mesh();
             let n = mesh.n_vertices();
@@ -161,6 +172,15 @@ impl FmMatcher {
                 a.sort_unstable();
                 a.dedup();
             }
+            // The wavelength 2 pi / sqrt(lambda_K), lambda_K unscaled.
+            let lambda = spectral.values[p.k_max - 1] / spectral.area;
+            let wavelength = 2.0 * std::f64::consts::PI / lambda.max(1e-300).sqrt();
+            let centres: Vec<_> = s
+                .samples
+                .iter()
+                .map(|&v| mesh.positions()[v as usize])
+                .collect();
+            let hoods = dense::neighbourhoods(&adjacent, &centres, p.search_radius * wavelength);
             let phi_sample = Mat::from_fn(count, p.k_max, |r, j| {
                 spectral.phi[(s.samples[r] as usize, j)]
             });
@@ -170,6 +190,7 @@ impl FmMatcher {
                 cell: s.nearest,
                 members,
                 adjacent,
+                hoods,
                 phi_sample,
             })
         })
@@ -309,28 +330,19 @@ impl Matcher for FmMatcher {
         // C = Phi_Y^T M_Y Phi_X[T]).
         // Y's embedding by rows (contiguous), once.
         let py = rows_of(y.spectral.phi.subcols(0, k));
+        let windows = dense::Windows {
+            cell: &x.cell,
+            members: &x.members,
+            hoods: &x.hoods,
+        };
         let weighted = Mat::from_fn(ny, k, |v, i| y.spectral.phi[(v, i)] * y.spectral.mass[v]);
+        let (mut candidates, mut rounds) = (0.0, 0);
         for round in 0..=self.params.dense_rounds {
             // X's embedding carried by C^T, Y's as it is (see `zoomout`).
             let q = rows_of((px.subcols(0, k) * c.transpose()).as_ref());
-            let next: Vec<u32> = (0..ny)
-                .into_par_iter()
-                .map(|v| {
-                    let image = x.cell[map[v] as usize] as usize;
-                    let yv = &py[v * k..(v + 1) * k];
-                    let mut best = (f64::INFINITY, map[v]);
-                    for &cell in &x.adjacent[image] {
-                        for &u in &x.members[cell as usize] {
-                            let xu = &q[u as usize * k..(u as usize + 1) * k];
-                            let d: f64 = yv.iter().zip(xu).map(|(a, b)| (a - b) * (a - b)).sum();
-                            if d < best.0 {
-                                best = (d, u);
-                            }
-                        }
-                    }
-                    best.1
-                })
-                .collect();
+            let (next, searched) = dense::nearest_in_windows(&py, &q, k, &map, &windows);
+            candidates = searched;
+            rounds = round;
             let settled = next == map;
             map = next;
             if settled || round == self.params.dense_rounds {
@@ -340,6 +352,8 @@ impl Matcher for FmMatcher {
             let pulled = Mat::from_fn(ny, k, |v, j| px[(map[v] as usize, j)]);
             c = weighted.transpose() * &pulled;
         }
-        Ok(Correspondence::dense(&map))
+        Ok(Correspondence::dense(&map)
+            .with_diagnostic("dense_rounds", rounds as f64)
+            .with_diagnostic("candidates_per_vertex", candidates))
     }
 }

@@ -36,6 +36,11 @@ pub struct FmParams {
     /// ZoomOut rounds at full size on the whole meshes after the subsample
     /// (default 3).
     pub dense_rounds: usize,
+    /// Radius of the dense map's search around the current image, in
+    /// wavelengths `2 pi / sqrt(lambda_K)` of the last eigenfunction
+    /// (default 0.5: wide enough to leave the side lobes, see
+    /// [`crate::dense`]).
+    pub search_radius: f64,
 }
 
 impl Default for FmParams {
@@ -54,6 +59,7 @@ impl Default for FmParams {
             beam: 6,
             hypotheses: 2,
             dense_rounds: 3,
+            search_radius: 0.5,
         }
     }
 }
@@ -96,6 +102,12 @@ impl FmParams {
             if !(w >= 0.0 && w.is_finite()) {
                 return bad(name, format!("must be finite and >= 0, got {w}"));
             }
+        }
+        if !(self.search_radius > 0.0 && self.search_radius.is_finite()) {
+            return bad(
+                "search_radius",
+                format!("must be finite and > 0, got {}", self.search_radius),
+            );
         }
         if self.subsample < 10 {
             return bad(

@@ -14,6 +14,8 @@ pub struct Spectral {
     pub values: Vec<f64>,
     /// Lumped mass divided by the area.
     pub mass: Vec<f64>,
+    /// The surface area.
+    pub area: f64,
 }
 
 impl Spectral {
@@ -40,6 +42,7 @@ impl Spectral {
             phi,
             values: basis.values[..k].iter().map(|l| l * area).collect(),
             mass: op.mass.iter().map(|m| m / area).collect(),
+            area,
         })
     }
 

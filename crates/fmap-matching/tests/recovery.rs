@@ -1,7 +1,5 @@
-//! Self-matching: a creature matched to a randomly renumbered copy of itself.
-//! Issue 11 asks for every vertex exact (or every one mirrored); fm gets 98-99%
-//! exact and the rest within 4 mean edge lengths of the truth, which is what
-//! this test holds it to until the last few settle.
+//! Self-matching: a creature matched to a randomly renumbered copy of itself
+//! comes out exact, every vertex (or every vertex mirrored).
 
 #![allow(clippy::unwrap_used)] // test helpers: a failure is a failed test
 
@@ -10,7 +8,7 @@ use fmap_matching::{FmMatcher, FmParams};
 use mesh_core::{Matcher, Shape, SurfacePoint};
 
 #[test]
-fn a_permuted_copy_is_recovered_to_within_a_few_edges() {
+fn a_permuted_copy_is_recovered_exactly() {
     for c in [Creature::Biped, Creature::Quadruped, Creature::LongNeck] {
         let creatures::PermutedCopy { x, y, order, sym } = creatures::permuted_copy(
             c,
@@ -52,9 +50,8 @@ fn a_permuted_copy_is_recovered_to_within_a_few_edges() {
             ["direct", "mirrored"][r],
             worst[r]
         );
-        // Not exact yet (issue 11): a few vertices, next to their truth.
         assert!(
-            exact[r] as f64 >= 0.98 * n as f64 && worst[r] <= 4.0,
+            exact[r] == n,
             "{}: {} of {n} exact, others within {:.2} mean edges",
             c.name(),
             exact[r],
