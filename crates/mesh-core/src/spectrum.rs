@@ -24,6 +24,8 @@
 //! Gershgorin's theorem) must be below [`SpectrumParams::tolerance`], or
 //! [`MeshError::NotConverged`] is returned; so must the largest entry of
 //! `X^T M X - I`, so that eigenvectors are `M`-orthonormal to that tolerance.
+//! A Lanczos result that fails the check is computed once more to a Ritz
+//! tolerance 100 times tighter before giving up.
 //!
 //! Cost: one sparse Cholesky factorization of the `n x n` Laplacian plus, per
 //! Lanczos step, one pair of triangular solves and an orthogonalization against the
@@ -116,6 +118,16 @@ impl Eigenbasis {
         self.values.len()
     }
 
+    /// The larger of the two checks on the pencil, the backward error and the
+    /// `M`-orthonormality (NaN if either is).
+    pub fn worst(&self) -> f64 {
+        if self.max_residual.is_nan() || self.orthogonality_error.is_nan() {
+            f64::NAN
+        } else {
+            self.max_residual.max(self.orthogonality_error)
+        }
+    }
+
     /// Eigenvector `i` as a slice of length `n`.
     pub fn vector(&self, i: usize) -> &[f64] {
         col_slice(self.vectors.as_ref(), i)
@@ -153,20 +165,58 @@ pub fn eigenbasis(op: &Operator, params: &SpectrumParams) -> Result<Eigenbasis> 
     }
     let nz = op.null_space.len().min(params.k);
     let kk = params.k - nz;
-    let krylov = lanczos_params(kk, params);
+    let krylov = lanczos_params(kk, params, RITZ_TOLERANCE);
     let krylov = krylov.max_basis + 3 * krylov.block;
-    let (values, vectors, solver) = if kk == 0 {
-        (Vec::new(), Mat::zeros(n, 0), Solver::Dense)
-    } else if n <= params.dense_limit.max(krylov) {
-        let (v, x) = dense(op, kk, nz)?;
-        (v, x, Solver::Dense)
-    } else {
-        let (v, x) = shift_invert(op, kk, params)?;
-        (v, x, Solver::ShiftInvertLanczos)
+    let solve = |ritz_tolerance: f64| -> Result<Eigenbasis> {
+        let (values, vectors, solver) = if kk == 0 {
+            (Vec::new(), Mat::zeros(n, 0), Solver::Dense)
+        } else if n <= params.dense_limit.max(krylov) {
+            let (v, x) = dense(op, kk, nz)?;
+            (v, x, Solver::Dense)
+        } else {
+            let (v, x) = shift_invert(op, kk, params, ritz_tolerance)?;
+            (v, x, Solver::ShiftInvertLanczos)
+        };
+        Ok(assemble(op, nz, &values, vectors.as_ref(), solver))
     };
+    let mut basis = solve(RITZ_TOLERANCE)?;
+    // The Ritz residuals of the shift-inverted operator bound the pencil's
+    // backward error only loosely; when they pass and it does not (seen at
+    // 1.1e-8 and 2.6e-8 on two resampled creatures, k = 100), the iteration
+    // is run again to a tighter Ritz tolerance (it then gave 8e-13).
+    let fails = |b: &Eigenbasis| b.worst().is_nan() || b.worst() > params.tolerance;
+    if basis.solver == Solver::ShiftInvertLanczos && fails(&basis) {
+        basis = solve(RITZ_TOLERANCE * RETRY_FACTOR)?;
+    }
+    let worst = basis.worst();
+    if fails(&basis) {
+        return Err(MeshError::NotConverged {
+            iterations: params.max_restarts,
+            residual: worst,
+        });
+    }
+    Ok(basis)
+}
+
+/// Ritz tolerance of the Lanczos iteration: `||A y - theta y|| <= tol theta`.
+const RITZ_TOLERANCE: f64 = 1e-8;
+/// The tighter Ritz tolerance of the second attempt, relative to the first.
+const RETRY_FACTOR: f64 = 1e-2;
+
+/// The eigenbasis from the null vectors and the computed pairs (ascending),
+/// with its residual and orthogonality checked on the pencil.
+fn assemble(
+    op: &Operator,
+    nz: usize,
+    values: &[f64],
+    vectors: MatRef<'_, f64>,
+    solver: Solver,
+) -> Eigenbasis {
+    let n = op.n();
+    let kk = values.len();
     // Null vectors first (eigenvalue 0), then the computed pairs, ascending.
-    let mut all = Mat::<f64>::zeros(n, params.k);
-    let mut vals = Vec::with_capacity(params.k);
+    let mut all = Mat::<f64>::zeros(n, nz + kk);
+    let mut vals = Vec::with_capacity(nz + kk);
     for (j, z) in op.null_space.iter().take(nz).enumerate() {
         col_slice_mut(all.as_mut(), j).copy_from_slice(z);
         vals.push(0.0);
@@ -179,20 +229,13 @@ pub fn eigenbasis(op: &Operator, params: &SpectrumParams) -> Result<Eigenbasis> 
     }
     let max_residual = max_relative_residual(op, &vals, all.as_ref());
     let orthogonality_error = m_orthogonality_error(op, all.as_ref());
-    let worst = max_residual.max(orthogonality_error);
-    if worst.is_nan() || worst > params.tolerance {
-        return Err(MeshError::NotConverged {
-            iterations: params.max_restarts,
-            residual: worst,
-        });
-    }
-    Ok(Eigenbasis {
+    Eigenbasis {
         values: vals,
         vectors: all,
         max_residual,
         orthogonality_error,
         solver,
-    })
+    }
 }
 
 /// `max_ij |G_ij - delta_ij|` of a Gram matrix (infinite if any entry is NaN).
@@ -332,20 +375,25 @@ impl SymmetricOperator for ShiftInvert {
 }
 
 /// Block size and basis size for `kk` wanted pairs.
-fn lanczos_params(kk: usize, params: &SpectrumParams) -> LanczosParams {
+fn lanczos_params(kk: usize, params: &SpectrumParams, tolerance: f64) -> LanczosParams {
     // Block 8 and a basis of 2 kk: the fastest of the block sizes 8, 12, 16, 24 and
     // basis sizes 1.6 kk to 3 kk tried for k = 100 on TOSCA david0.
     let block = if kk >= 32 { 8 } else { 4 };
     LanczosParams {
         block,
         max_basis: (2 * kk).max(kk + 4 * block),
-        tolerance: 1e-8,
+        tolerance,
         max_restarts: params.max_restarts,
         reorth: FAST_REORTH_RATIO,
     }
 }
 
-fn shift_invert(op: &Operator, kk: usize, params: &SpectrumParams) -> Result<(Vec<f64>, Mat<f64>)> {
+fn shift_invert(
+    op: &Operator,
+    kk: usize,
+    params: &SpectrumParams,
+    ritz_tolerance: f64,
+) -> Result<(Vec<f64>, Mat<f64>)> {
     let n = op.n();
     // s = 1e-8 * max_i L_ii / M_ii: about 1e-8 of the largest eigenvalue, so
     // L + s M is positive definite with a condition number near 1e8.
@@ -391,11 +439,11 @@ fn shift_invert(op: &Operator, kk: usize, params: &SpectrumParams) -> Result<(Ve
     // converge or loses orthogonality, the strict one.
     let fast = LanczosParams {
         max_restarts: params.max_restarts.min(20),
-        ..lanczos_params(kk, params)
+        ..lanczos_params(kk, params, ritz_tolerance)
     };
     let strict = LanczosParams {
         reorth: STRICT_REORTH_RATIO,
-        ..lanczos_params(kk, params)
+        ..lanczos_params(kk, params, ritz_tolerance)
     };
     let res = match largest_eigenpairs(&a, kk, &fast) {
         Ok(r) if orthogonality_error(r.vectors.as_ref()) <= 1e-10 => r,
