@@ -18,7 +18,8 @@
 //!    subsample points, Chamfer-scored beam of 6); the direct and the mirrored
 //!    alignment both come out, and each of the best 2 is a separate start.
 //!    Every start is refined alone, so a map cannot mix the two orientations;
-//!    the one with the lower spectral energy wins.
+//!    each is grown to size 40, and the one with the lower spectral energy
+//!    there goes on to `K` alone.
 //! 4. The map ([`fit`]): `C` (`k0 x k0`, 20) minimizing descriptor
 //!    preservation `|C A - B|^2`, Laplacian commutativity and the hypothesis
 //!    as a prior on its first `11 x 11` block (weight 100, so the hypothesis
@@ -267,7 +268,11 @@ impl FmMatcher {
             })
             .collect();
         let hyps = hypotheses(&xs, m, &ys, m + 1, &swappable, p.beam.max(p.hypotheses));
-        let mut best: Option<(f64, MapEstimate)> = None;
+        // Each hypothesis grown to `select_size`, the one of lowest energy
+        // there grown on to `K` (the energies at one size compare).
+        let (px, py) = (x.phi_sample.as_ref(), y.phi_sample.as_ref());
+        let select = p.select_size.clamp(k0, k);
+        let mut best: Option<(f64, zoomout::Iterate)> = None;
         for h in hyps.iter().take(p.hypotheses) {
             let mut ch = Mat::zeros(m + 1, m + 1);
             ch[(0, 0)] = 1.0;
@@ -285,15 +290,19 @@ impl FmMatcher {
                 operators: &operators,
                 prior: Some((ch, m + 1, p.w_prior)),
             })?;
-            let (c, map) =
-                zoomout::zoomout(x.phi_sample.as_ref(), y.phi_sample.as_ref(), &c0, k, p.step)?;
-            let e = zoomout::energy(x.phi_sample.as_ref(), y.phi_sample.as_ref(), &c, &map);
+            let it = zoomout::Iterate::start(px, py, &c0).grow(px, py, select, p.step)?;
+            let e = it.energy(px, py);
             if best.as_ref().is_none_or(|b| e < b.0) {
-                best = Some((e, MapEstimate { c, map }));
+                best = Some((e, it));
             }
         }
-        best.map(|b| b.1).ok_or_else(|| MatchError::Failed {
+        let (_, it) = best.ok_or_else(|| MatchError::Failed {
             reason: "no sign hypothesis".into(),
+        })?;
+        let it = it.grow(px, py, k, p.step)?;
+        Ok(MapEstimate {
+            c: it.c,
+            map: it.map,
         })
     }
 }

@@ -33,6 +33,9 @@ pub struct FmParams {
     /// Hypotheses refined by ZoomOut; the lowest spectral energy wins
     /// (default 2).
     pub hypotheses: usize,
+    /// Size to which every hypothesis is refined before the one of lowest
+    /// energy goes on alone to `k_max` (default 40).
+    pub select_size: usize,
     /// ZoomOut rounds at full size on the whole meshes after the subsample
     /// (default 3).
     pub dense_rounds: usize,
@@ -58,6 +61,7 @@ impl Default for FmParams {
             w_prior: 100.0,
             beam: 6,
             hypotheses: 2,
+            select_size: 40,
             dense_rounds: 3,
             search_radius: 0.5,
         }
@@ -84,6 +88,15 @@ impl FmParams {
         }
         if self.step == 0 {
             return bad("step", "must be at least 1".into());
+        }
+        if !(self.k_init..=self.k_max).contains(&self.select_size) {
+            return bad(
+                "select_size",
+                format!(
+                    "must lie in k_init..=k_max ({}..={}), got {}",
+                    self.k_init, self.k_max, self.select_size
+                ),
+            );
         }
         if self.energies < 2 || self.descriptor_step == 0 || self.descriptor_step > self.energies {
             return bad(

@@ -109,6 +109,48 @@ pub fn c_from(
     Ok(rhs.transpose().to_owned())
 }
 
+/// A ZoomOut iterate: `C` at its current size and the map it gives.
+#[derive(Clone, Debug)]
+pub struct Iterate {
+    /// The functional map (`k x k`).
+    pub c: Mat<f64>,
+    /// Each point of Y to a point of X, from `c` ([`map_from`]).
+    pub map: Vec<u32>,
+}
+
+impl Iterate {
+    /// The start from `c0`: its map.
+    pub fn start(px: MatRef<'_, f64>, py: MatRef<'_, f64>, c0: &Mat<f64>) -> Self {
+        Self {
+            c: c0.clone(),
+            map: map_from(px, py, c0),
+        }
+    }
+
+    /// Grow by `step` up to size `k_to`: at each size, `C` from the map,
+    /// then the map from `C`.
+    pub fn grow(
+        mut self,
+        px: MatRef<'_, f64>,
+        py: MatRef<'_, f64>,
+        k_to: usize,
+        step: usize,
+    ) -> Result<Self, MatchError> {
+        let mut k = self.c.nrows();
+        while k < k_to {
+            k = (k + step).min(k_to);
+            self.c = c_from(px, py, &self.map, k)?;
+            self.map = map_from(px, py, &self.c);
+        }
+        Ok(self)
+    }
+
+    /// Its spectral energy `E_k(C, T)`.
+    pub fn energy(&self, px: MatRef<'_, f64>, py: MatRef<'_, f64>) -> f64 {
+        energy(px, py, &self.c, &self.map)
+    }
+}
+
 /// ZoomOut from `c0` (`k0 x k0`) to `k_max` in steps of `step`; returns the
 /// final `C` and map.
 pub fn zoomout(
@@ -118,15 +160,8 @@ pub fn zoomout(
     k_max: usize,
     step: usize,
 ) -> Result<(Mat<f64>, Vec<u32>), MatchError> {
-    let mut c = c0.clone();
-    let mut map = map_from(px, py, &c);
-    let mut k = c.nrows();
-    while k < k_max {
-        k = (k + step).min(k_max);
-        c = c_from(px, py, &map, k)?;
-        map = map_from(px, py, &c);
-    }
-    Ok((c, map))
+    let it = Iterate::start(px, py, c0).grow(px, py, k_max, step)?;
+    Ok((it.c, it.map))
 }
 
 #[cfg(test)]
