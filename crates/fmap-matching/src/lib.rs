@@ -16,7 +16,7 @@
 //!    first 10 non-constant eigenfunctions are searched as LB does
 //!    ([`mesh_core::alignment::hypotheses`], global point signatures on 1000
 //!    subsample points, Chamfer-scored beam of 6); the direct and the mirrored
-//!    alignment both come out, and each of the best 2 is a separate start.
+//!    alignment both come out, and each of the best 4 is a separate start.
 //!    Every start is refined alone, so a map cannot mix the two orientations;
 //!    each is grown to size 40, and the one with the lower spectral energy
 //!    there goes on to `K` alone.

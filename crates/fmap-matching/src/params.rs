@@ -31,7 +31,8 @@ pub struct FmParams {
     /// Hypotheses kept per step of the sign search (default 6).
     pub beam: usize,
     /// Hypotheses refined by ZoomOut; the lowest spectral energy wins
-    /// (default 2).
+    /// (default 4: the direct and the mirrored alignment, and the next two,
+    /// which on an elongated shape are often head and tail exchanged).
     pub hypotheses: usize,
     /// Size to which every hypothesis is refined before the one of lowest
     /// energy goes on alone to `k_max` (default 40).
@@ -60,7 +61,7 @@ impl Default for FmParams {
             subsample: 2000,
             w_prior: 100.0,
             beam: 6,
-            hypotheses: 2,
+            hypotheses: 4,
             select_size: 40,
             dense_rounds: 3,
             search_radius: 0.5,
