@@ -42,7 +42,7 @@
 //!    map again, until it settles. A permuted copy comes out exact.
 //!
 //! Measured on the ten real SHREC'10 isometry pairs (`docs/results.md`):
-//! average 2.82, every pair under 4 (pyFM's reference run, issue 11: 2.23 and
+//! average 2.80, every pair under 4 (pyFM's reference run, issue 11: 2.23 and
 //! 1.92 on the dog at strengths 1 and 5, 35.4 and 29.7 on the horse). The
 //! nearest-neighbour map of the ground truth's own `C` at `K = 100` averages
 //! 2.07 there (`examples/oracle.rs`): most of what is left is the dense map's
