@@ -6,7 +6,8 @@
 //!     cargo run --release -p fmap-matching --example variants -- DATA PAIR[,PAIR...] [name=value ...]
 //!
 //! with names `hypotheses`, `beam`, `select_size`, `k_max`, `search_radius`,
-//! `dense_rounds`, `w_comm`, `w_orient`, `w_prior`, `subsample`.
+//! `dense_rounds`, `w_comm`, `w_orient`, `w_prior`, `subsample`, `free_start`
+//! (0 or 1).
 
 #![allow(clippy::unwrap_used)] // an example: a failure ends it
 
@@ -38,6 +39,7 @@ fn main() {
             "w_orient" => p.w_orient = f,
             "w_prior" => p.w_prior = f,
             "subsample" => p.subsample = f as usize,
+            "free_start" => p.free_start = f != 0.0,
             other => panic!("unknown parameter {other}"),
         }
     }

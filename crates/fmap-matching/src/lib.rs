@@ -273,14 +273,24 @@ impl FmMatcher {
         let (px, py) = (x.phi_sample.as_ref(), y.phi_sample.as_ref());
         let select = p.select_size.clamp(k0, k);
         let mut best: Option<(f64, zoomout::Iterate)> = None;
-        for h in hyps.iter().take(p.hypotheses) {
-            let mut ch = Mat::zeros(m + 1, m + 1);
-            ch[(0, 0)] = 1.0;
-            for (j, &(col, sign)) in h.columns.iter().enumerate() {
-                if col < m {
-                    ch[(col + 1, j + 1)] = sign;
+        let mut priors: Vec<Option<(Mat<f64>, usize, f64)>> = hyps
+            .iter()
+            .take(p.hypotheses)
+            .map(|h| {
+                let mut ch = Mat::zeros(m + 1, m + 1);
+                ch[(0, 0)] = 1.0;
+                for (j, &(col, sign)) in h.columns.iter().enumerate() {
+                    if col < m {
+                        ch[(col + 1, j + 1)] = sign;
+                    }
                 }
-            }
+                Some((ch, m + 1, p.w_prior))
+            })
+            .collect();
+        if p.free_start {
+            priors.push(None);
+        }
+        for prior in priors {
             let c0 = fit::fit(&fit::Terms {
                 a: &a,
                 b: &b,
@@ -288,7 +298,7 @@ impl FmMatcher {
                 ly: &sy.values[..k0],
                 w_lap: p.w_lap,
                 operators: &operators,
-                prior: Some((ch, m + 1, p.w_prior)),
+                prior,
             })?;
             let it = zoomout::Iterate::start(px, py, &c0).grow(px, py, select, p.step)?;
             let e = it.energy(px, py);

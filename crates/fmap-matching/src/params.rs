@@ -34,6 +34,10 @@ pub struct FmParams {
     /// (default 4: the direct and the mirrored alignment, and the next two,
     /// which on an elongated shape are often head and tail exchanged).
     pub hypotheses: usize,
+    /// Also start from the map the descriptors and the Laplacian give alone,
+    /// without a sign prior, and let the energy at `select_size` choose
+    /// (default off: measured on a few pairs only, see `docs/results.md`).
+    pub free_start: bool,
     /// Size to which every hypothesis is refined before the one of lowest
     /// energy goes on alone to `k_max` (default 40).
     pub select_size: usize,
@@ -62,6 +66,7 @@ impl Default for FmParams {
             w_prior: 100.0,
             beam: 6,
             hypotheses: 4,
+            free_start: false,
             select_size: 40,
             dense_rounds: 3,
             search_radius: 0.5,

@@ -20,42 +20,53 @@ fn a_permuted_copy_is_recovered_exactly() {
         )
         .unwrap();
         let (sx, sy) = (Shape::new("x", x.clone()), Shape::new("y", y));
-        let m = FmMatcher::new(FmParams::default()).unwrap();
-        let corr = m.correspond(&sx, &sy).unwrap();
-        corr.validate(sy.mesh(), &x).unwrap();
-        assert_eq!(corr.pairs.len(), x.n_vertices());
-        let h = mesh_core::mesh::mean_edge_length(x.positions(), &x.topology().edges);
-        // Per reading (direct, mirrored): vertices exact, and the largest
-        // distance of the others from their truth, in mean edge lengths.
-        let mut exact = [0usize; 2];
-        let mut worst = [0.0f64; 2];
-        for (py, px) in &corr.pairs {
-            let (SurfacePoint::Vertex(yv), SurfacePoint::Vertex(xv)) = (py, px) else {
-                panic!("fm returns vertex pairs");
-            };
-            let truth = order[yv.idx()];
-            for (r, t) in [truth, sym[truth as usize]].into_iter().enumerate() {
-                let d =
-                    mesh_core::geometry::dist(x.positions()[xv.idx()], x.positions()[t as usize]);
-                exact[r] += usize::from(xv.0 == t);
-                worst[r] = worst[r].max(d / h);
+        // The default, and with the start without a sign prior.
+        for params in [
+            FmParams::default(),
+            FmParams {
+                free_start: true,
+                ..FmParams::default()
+            },
+        ] {
+            let m = FmMatcher::new(params).unwrap();
+            let corr = m.correspond(&sx, &sy).unwrap();
+            corr.validate(sy.mesh(), &x).unwrap();
+            assert_eq!(corr.pairs.len(), x.n_vertices());
+            let h = mesh_core::mesh::mean_edge_length(x.positions(), &x.topology().edges);
+            // Per reading (direct, mirrored): vertices exact, and the largest
+            // distance of the others from their truth, in mean edge lengths.
+            let mut exact = [0usize; 2];
+            let mut worst = [0.0f64; 2];
+            for (py, px) in &corr.pairs {
+                let (SurfacePoint::Vertex(yv), SurfacePoint::Vertex(xv)) = (py, px) else {
+                    panic!("fm returns vertex pairs");
+                };
+                let truth = order[yv.idx()];
+                for (r, t) in [truth, sym[truth as usize]].into_iter().enumerate() {
+                    let d = mesh_core::geometry::dist(
+                        x.positions()[xv.idx()],
+                        x.positions()[t as usize],
+                    );
+                    exact[r] += usize::from(xv.0 == t);
+                    worst[r] = worst[r].max(d / h);
+                }
             }
+            let r = usize::from(exact[1] > exact[0]);
+            let n = corr.pairs.len();
+            eprintln!(
+                "{}: {} of {n} exact ({}), the others within {:.2} mean edges",
+                c.name(),
+                exact[r],
+                ["direct", "mirrored"][r],
+                worst[r]
+            );
+            assert!(
+                exact[r] == n,
+                "{}: {} of {n} exact, others within {:.2} mean edges",
+                c.name(),
+                exact[r],
+                worst[r]
+            );
         }
-        let r = usize::from(exact[1] > exact[0]);
-        let n = corr.pairs.len();
-        eprintln!(
-            "{}: {} of {n} exact ({}), the others within {:.2} mean edges",
-            c.name(),
-            exact[r],
-            ["direct", "mirrored"][r],
-            worst[r]
-        );
-        assert!(
-            exact[r] == n,
-            "{}: {} of {n} exact, others within {:.2} mean edges",
-            c.name(),
-            exact[r],
-            worst[r]
-        );
     }
 }
