@@ -151,19 +151,6 @@ impl Iterate {
     }
 }
 
-/// ZoomOut from `c0` (`k0 x k0`) to `k_max` in steps of `step`; returns the
-/// final `C` and map.
-pub fn zoomout(
-    px: MatRef<'_, f64>,
-    py: MatRef<'_, f64>,
-    c0: &Mat<f64>,
-    k_max: usize,
-    step: usize,
-) -> Result<(Mat<f64>, Vec<u32>), MatchError> {
-    let it = Iterate::start(px, py, c0).grow(px, py, k_max, step)?;
-    Ok((it.c, it.map))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
