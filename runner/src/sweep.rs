@@ -4,8 +4,9 @@
 //!
 //! Work is scheduled by null shape: each null is loaded, prepared by every
 //! method (eigenvectors, factorizations) and given one field cache, its pairs
-//! run one after another (each method parallel inside), and it is dropped
-//! before the next null, so memory holds one null's precomputation at a time. A method that fails, panics or overruns
+//! run `--pairs-at-once` at a time (default 2; each method parallel inside),
+//! and it is dropped before the next null, so memory holds one null's
+//! precomputation at a time. A method that fails, panics or overruns
 //! `--pair-timeout` on a pair is recorded with its message and the sweep goes
 //! on; `--resume` skips what is recorded, so an interrupted sweep loses nothing
 //! written and ends with the same tables.
@@ -21,6 +22,7 @@ use mesh_core::{Correspondence, Matcher, Shape};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// Arguments of the sweep (the runner without a subcommand).
@@ -54,6 +56,10 @@ pub struct SweepArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Pairs run at the same time, each method parallel inside (one pair
+    /// at a time leaves a third of two cores idle: the methods' serial parts).
+    #[arg(long, default_value_t = 2)]
+    pub pairs_at_once: usize,
     /// Seed of the default dataset.
     #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
@@ -339,93 +345,52 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
                 continue;
             }
         };
-        // Pairs one after another on this thread: a method runs in a thread
-        // of its own and uses the rayon pool inside (eigensolvers, fields),
-        // which a pool worker waiting for it would deadlock.
-        todo.iter()
-            .filter(|(_, left)| !left.is_empty())
-            .try_for_each(|(key, left)| -> Result<()> {
-                let stem = key.stem();
-                let record = |i: usize,
-                              status: Status,
-                              message: Option<String>,
-                              score,
-                              secs,
-                              diagnostics| Record {
-                    method: names[i].clone(),
-                    pair: stem.clone(),
-                    status,
-                    message,
-                    score,
-                    seconds: secs,
-                    diagnostics,
-                };
-                let pair = match data.load(key) {
-                    Ok(p) => p,
-                    Err(e) => {
-                        for &i in left {
-                            write_json(
-                                &record_path(&a.out, &names[i], &stem),
-                                &record(i, Status::Failed, Some(e.to_string()), None, 0.0, vec![]),
-                            )?;
-                            bar.inc(1);
-                        }
-                        return Ok(());
-                    }
-                };
-                let target = Arc::new(Shape::new(stem.clone(), pair.mesh.clone()));
-                let mut outcomes = Vec::new();
-                for &i in left {
-                    bar.set_message(format!("{stem} {}", names[i]));
-                    let (r, secs) =
-                        run_method(matchers[i].clone(), null.clone(), target.clone(), timeout);
-                    outcomes.push((i, r, secs));
-                }
-                // Score the successful ones together (shared fields).
-                let ok: Vec<&Correspondence> = outcomes
-                    .iter()
-                    .filter_map(|(_, r, _)| r.as_ref().ok())
-                    .collect();
-                // An evaluation that cannot run at all fails each method's run.
-                let (mut scores, eval_error) = match Evaluator::sample(&pair.mesh, a.eval_samples)
-                    .and_then(|sample| evaluator.score_all(&pair.mesh, &pair.labels, &ok, &sample))
-                {
-                    Ok(v) => (v.into_iter(), None),
-                    Err(e) => (Vec::new().into_iter(), Some(e.to_string())),
-                };
-                for (i, r, secs) in outcomes {
-                    let rec = match r {
-                        Ok(c) => match scores.next() {
-                            Some(Ok(s)) => {
-                                record(i, Status::Ok, None, Some(s), secs, c.diagnostics.clone())
+        // Up to `--pairs-at-once` pairs at a time, each in a scoped thread of
+        // its own (not a pool worker: a method runs in a thread of its own and
+        // uses the rayon pool inside, which a pool worker waiting for it would
+        // deadlock). The first error stops the others taking new pairs.
+        let ctx = PairContext {
+            a,
+            names: &names,
+            matchers: &matchers,
+            data: &data,
+            null: &null,
+            evaluator: &evaluator,
+            timeout,
+            bar: &bar,
+        };
+        let work: Vec<&(PairKey, Vec<usize>)> =
+            todo.iter().filter(|(_, left)| !left.is_empty()).collect();
+        let next = AtomicUsize::new(0);
+        let stop = AtomicBool::new(false);
+        let workers = a.pairs_at_once.clamp(1, work.len().max(1));
+        let results: Vec<Result<()>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..workers)
+                .map(|_| {
+                    scope.spawn(|| -> Result<()> {
+                        while !stop.load(Ordering::Relaxed) {
+                            let Some((key, left)) = work.get(next.fetch_add(1, Ordering::Relaxed))
+                            else {
+                                break;
+                            };
+                            if let Err(e) = run_pair(&ctx, key, left) {
+                                stop.store(true, Ordering::Relaxed);
+                                return Err(e);
                             }
-                            Some(Err(e)) => record(
-                                i,
-                                Status::Failed,
-                                Some(format!("evaluation: {e}")),
-                                None,
-                                secs,
-                                c.diagnostics.clone(),
-                            ),
-                            None => record(
-                                i,
-                                Status::Failed,
-                                Some(format!(
-                                    "evaluation: {}",
-                                    eval_error.as_deref().unwrap_or("not evaluated")
-                                )),
-                                None,
-                                secs,
-                                vec![],
-                            ),
-                        },
-                        Err((status, msg)) => record(i, status, Some(msg), None, secs, vec![]),
-                    };
-                    write_json(&record_path(&a.out, &names[i], &stem), &rec)?;
-                    bar.inc(1);
-                }
-                Ok(())
-            })?;
+                        }
+                        Ok(())
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join()
+                        .unwrap_or_else(|_| Err(anyhow::anyhow!("a sweep worker panicked")))
+                })
+                .collect()
+        });
+        results.into_iter().collect::<Result<()>>()?;
     }
     bar.finish_and_clear();
     let (tables, counts) = write_tables(&a.out, &plan)?;
@@ -446,6 +411,106 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
     } else {
         0
     })
+}
+
+/// What every pair of one null shares.
+struct PairContext<'a> {
+    a: &'a SweepArgs,
+    names: &'a [String],
+    matchers: &'a [Arc<dyn Matcher>],
+    data: &'a Dataset,
+    null: &'a Arc<Shape>,
+    evaluator: &'a Evaluator,
+    timeout: Option<Duration>,
+    bar: &'a ProgressBar,
+}
+
+/// Run the methods `left` (indices into `names`) on the pair `key`, score
+/// them together and write their records.
+fn run_pair(ctx: &PairContext<'_>, key: &PairKey, left: &[usize]) -> Result<()> {
+    let PairContext {
+        a,
+        names,
+        matchers,
+        data,
+        null,
+        evaluator,
+        timeout,
+        bar,
+    } = *ctx;
+    let stem = key.stem();
+    let record =
+        |i: usize, status: Status, message: Option<String>, score, secs, diagnostics| Record {
+            method: names[i].clone(),
+            pair: stem.clone(),
+            status,
+            message,
+            score,
+            seconds: secs,
+            diagnostics,
+        };
+    let pair = match data.load(key) {
+        Ok(p) => p,
+        Err(e) => {
+            for &i in left {
+                write_json(
+                    &record_path(&a.out, &names[i], &stem),
+                    &record(i, Status::Failed, Some(e.to_string()), None, 0.0, vec![]),
+                )?;
+                bar.inc(1);
+            }
+            return Ok(());
+        }
+    };
+    let target = Arc::new(Shape::new(stem.clone(), pair.mesh.clone()));
+    let mut outcomes = Vec::new();
+    for &i in left {
+        bar.set_message(format!("{stem} {}", names[i]));
+        let (r, secs) = run_method(matchers[i].clone(), null.clone(), target.clone(), timeout);
+        outcomes.push((i, r, secs));
+    }
+    // Score the successful ones together (shared fields).
+    let ok: Vec<&Correspondence> = outcomes
+        .iter()
+        .filter_map(|(_, r, _)| r.as_ref().ok())
+        .collect();
+    // An evaluation that cannot run at all fails each method's run.
+    let (mut scores, eval_error) = match Evaluator::sample(&pair.mesh, a.eval_samples)
+        .and_then(|sample| evaluator.score_all(&pair.mesh, &pair.labels, &ok, &sample))
+    {
+        Ok(v) => (v.into_iter(), None),
+        Err(e) => (Vec::new().into_iter(), Some(e.to_string())),
+    };
+    for (i, r, secs) in outcomes {
+        let rec = match r {
+            Ok(c) => match scores.next() {
+                Some(Ok(s)) => record(i, Status::Ok, None, Some(s), secs, c.diagnostics.clone()),
+                Some(Err(e)) => record(
+                    i,
+                    Status::Failed,
+                    Some(format!("evaluation: {e}")),
+                    None,
+                    secs,
+                    c.diagnostics.clone(),
+                ),
+                None => record(
+                    i,
+                    Status::Failed,
+                    Some(format!(
+                        "evaluation: {}",
+                        eval_error.as_deref().unwrap_or("not evaluated")
+                    )),
+                    None,
+                    secs,
+                    vec![],
+                ),
+            },
+            Err((status, msg)) => record(i, status, Some(msg), None, secs, vec![]),
+        };
+        write_json(&record_path(&a.out, &names[i], &stem), &rec)?;
+        bar.inc(1);
+    }
+    Ok(())
 }
 
 /// Rebuild the tables of `plan` from the records in `out`, write them in

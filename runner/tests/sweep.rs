@@ -1,6 +1,7 @@
 //! The sweep end to end on a small dataset: every output written, a failing
 //! and a panicking method recorded without stopping the sweep, an interrupted
-//! sweep resumed to the same tables, the same tables from the same data.
+//! sweep resumed to the same tables, the same tables from the same data run
+//! one pair at a time.
 
 #![allow(clippy::unwrap_used)] // test helpers: a failure is a failed test
 
@@ -176,9 +177,14 @@ fn a_small_sweep_records_failures_resumes_and_repeats() {
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains(&tables[..200]));
 
-    // Same data, same seed: byte-identical tables.
+    // Same data, one pair at a time instead of two: byte-identical tables.
     let again = dir.join("again");
-    let out = sweep(&data, &again, "sm1,x-fail,x-panic", &[]);
+    let out = sweep(
+        &data,
+        &again,
+        "sm1,x-fail,x-panic",
+        &["--pairs-at-once", "1"],
+    );
     assert!(out.status.success());
     for f in ["tables.md", "tables.csv", "tables.json", "tables.tex"] {
         assert_eq!(

@@ -17,8 +17,11 @@
 //!    ([`mesh_core::alignment::hypotheses`], global point signatures on 1000
 //!    subsample points, Chamfer-scored beam of 6); the direct and the mirrored
 //!    alignment both come out, and each of the best 4 is a separate start.
-//!    Every start is refined alone, so a map cannot mix the two orientations;
-//!    each is grown to size 40, and the one with the lower spectral energy
+//!    A fifth start has no prior at all (`free_start`): where the signature
+//!    search exchanges head and tail (horse local scale in the SHREC'10
+//!    reconstruction), the descriptors alone still orient the map. Every
+//!    start is refined alone, so a map cannot mix the two orientations;
+//!    each is grown to size 40, and the one with the lowest spectral energy
 //!    there goes on to `K` alone.
 //! 4. The map ([`fit`]): `C` (`k0 x k0`, 20) minimizing descriptor
 //!    preservation `|C A - B|^2`, Laplacian commutativity and the hypothesis

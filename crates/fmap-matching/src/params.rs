@@ -36,7 +36,8 @@ pub struct FmParams {
     pub hypotheses: usize,
     /// Also start from the map the descriptors and the Laplacian give alone,
     /// without a sign prior, and let the energy at `select_size` choose
-    /// (default off: measured on a few pairs only, see `docs/results.md`).
+    /// (default on: it repairs the pairs where the prior's sign choice
+    /// exchanges head and tail, see `docs/results.md`).
     pub free_start: bool,
     /// Size to which every hypothesis is refined before the one of lowest
     /// energy goes on alone to `k_max` (default 40).
@@ -66,7 +67,7 @@ impl Default for FmParams {
             w_prior: 100.0,
             beam: 6,
             hypotheses: 4,
-            free_start: false,
+            free_start: true,
             select_size: 40,
             dense_rounds: 3,
             search_radius: 0.5,

@@ -20,11 +20,11 @@ fn a_permuted_copy_is_recovered_exactly() {
         )
         .unwrap();
         let (sx, sy) = (Shape::new("x", x.clone()), Shape::new("y", y));
-        // The default, and with the start without a sign prior.
+        // The default, and without the start free of a sign prior.
         for params in [
             FmParams::default(),
             FmParams {
-                free_start: true,
+                free_start: false,
                 ..FmParams::default()
             },
         ] {
