@@ -8,7 +8,10 @@
 //!    cotangent Laplacian of each shape, mass-orthonormal for the mass
 //!    divided by the area (so that a global scaling changes nothing); the
 //!    basis is the shape's shared cotangent eigenbasis (LB2 uses its first
-//!    columns).
+//!    columns). Spikes (shot noise: a vertex more than 4 ring edge lengths
+//!    from its neighbours' centroid) would each add a low mode concentrated
+//!    on them; the basis of a shape with spikes is that of the same mesh
+//!    with them moved back to their centroids ([`outliers`]).
 //! 2. Descriptors: wave kernel signatures (Aubry et al. 2011) at 100
 //!    log-spaced energies of X's spectrum (the same energies on Y), every 5th
 //!    kept, each scaled to unit norm.
@@ -45,7 +48,7 @@
 //!    map again, until it settles. A permuted copy comes out exact.
 //!
 //! Measured on the ten real SHREC'10 isometry pairs (`docs/results.md`):
-//! average 2.80, every pair under 4 (pyFM's reference run, issue 11: 2.23 and
+//! average 2.79, every pair under 4 (pyFM's reference run, issue 11: 2.23 and
 //! 1.92 on the dog at strengths 1 and 5, 35.4 and 29.7 on the horse). The
 //! nearest-neighbour map of the ground truth's own `C` at `K = 100` averages
 //! 2.07 there (`examples/oracle.rs`): most of what is left is the dense map's
@@ -59,6 +62,7 @@
 
 pub mod dense;
 pub mod fit;
+pub mod outliers;
 pub mod params;
 pub mod spectral;
 pub mod zoomout;
@@ -144,10 +148,12 @@ impl FmMatcher {
     /// A shape's prepared data (cached).
     pub fn prepared(&self, shape: &Shape) -> Result<Arc<Prepared>, MatchError> {
         let p = &self.params;
-        let key = format!("fmap/{}/{}/{}", p.k_max, p.subsample, p.search_radius);
+        let key = format!(
+            "fmap/{}/{}/{}/{}",
+            p.k_max, p.subsample, p.search_radius, p.spike_ratio
+        );
         shape.cache().get_or_try_insert(&key, || {
-            let mesh = shape.mesh();
-            let n = mesh.n_vertices();
+            let n = shape.mesh().n_vertices();
             if n < p.k_max + 1 {
                 return Err(MatchError::Failed {
                     reason: format!(
@@ -156,14 +162,25 @@ impl FmMatcher {
                     ),
                 });
             }
-            let spectral = Spectral::new(shape, p.k_max)?;
+            // Spikes moved back for the basis and the subsample (a shape of
+            // its own, so the shared basis of the mesh stays as it is).
+            let topo = shape.topology()?;
+            let despiked = match outliers::despiked(shape.mesh(), &topo, p.spike_ratio) {
+                Some((positions, _)) => Some(Shape::new(
+                    format!("{} (despiked)", shape.name()),
+                    shape.mesh().with_positions(positions)?,
+                )),
+                None => None,
+            };
+            let basis_shape = despiked.as_ref().unwrap_or(shape);
+            let mesh = basis_shape.mesh();
+            let spectral = Spectral::new(basis_shape, p.k_max)?;
             let count = p.subsample.min(n);
             let s = farthest_point_sampling(&Euclidean::new(mesh.positions()), count, 0)?;
             let mut members = vec![Vec::new(); count];
             for (v, &c) in s.nearest.iter().enumerate() {
                 members[c as usize].push(v as u32);
             }
-            let topo = shape.topology()?;
             let mut adjacent: Vec<Vec<u32>> = (0..count as u32).map(|c| vec![c]).collect();
             for e in &topo.edges {
                 let (a, b) = (s.nearest[e[0] as usize], s.nearest[e[1] as usize]);

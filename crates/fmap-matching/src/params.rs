@@ -50,6 +50,12 @@ pub struct FmParams {
     /// (default 0.5: wide enough to leave the side lobes, see
     /// [`crate::dense`]).
     pub search_radius: f64,
+    /// A vertex farther than this many ring edge lengths from its
+    /// neighbours' centroid is a spike (shot noise) and is moved to that
+    /// centroid for the basis ([`crate::outliers`]; default 4: the nulls
+    /// of both datasets stay under 2, Gaussian noise at strength 5 under
+    /// 3.1, spikes of shot noise above 4.6). Infinity turns it off.
+    pub spike_ratio: f64,
 }
 
 impl Default for FmParams {
@@ -71,6 +77,7 @@ impl Default for FmParams {
             select_size: 40,
             dense_rounds: 3,
             search_radius: 0.5,
+            spike_ratio: 4.0,
         }
     }
 }
@@ -127,6 +134,12 @@ impl FmParams {
             return bad(
                 "search_radius",
                 format!("must be finite and > 0, got {}", self.search_radius),
+            );
+        }
+        if !(self.spike_ratio > 0.0) {
+            return bad(
+                "spike_ratio",
+                format!("must be > 0 (infinity: off), got {}", self.spike_ratio),
             );
         }
         if self.subsample < 10 {

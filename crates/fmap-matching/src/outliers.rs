@@ -1,0 +1,154 @@
+//! Shot noise in the basis: a vertex pushed far off the surface (a spike)
+//! is joined to its ring by long, thin triangles, so it carries a large
+//! lumped mass and weak cotangent weights, and the Laplacian gains one
+//! low-frequency mode concentrated on it (eigenvalue about
+//! `1 / height^2`). On the default biped at shot-noise strength 5, 52 of the
+//! first 100 eigenfunctions are such modes (participation under 0.05,
+//! `examples/localized.rs`; the null's lowest is 0.037), and the two bases
+//! no longer correspond. fm builds its basis with every spike moved back to
+//! the centroid of its ring; the mesh, its vertices and its connectivity are
+//! otherwise kept, so the map is still one of Y's own vertices.
+//!
+//! A spike is a vertex whose distance to its neighbours' centroid exceeds
+//! `ratio` times the mean length of its ring's edges (the edges opposite it
+//! in its faces, which its own displacement does not lengthen). On a smooth
+//! surface that distance is a curvature term, a small fraction of the ring's
+//! edges.
+
+use mesh_core::geometry::{self, Vec3};
+use mesh_core::{Topology, TriMesh};
+
+/// For every vertex, its distance to the centroid of its neighbours over
+/// the mean length of the edges opposite it (0 for a vertex without faces).
+pub fn spike_ratios(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
+    let p = mesh.positions();
+    (0..mesh.n_vertices())
+        .map(|v| {
+            let ring = topo.vertex_neighbors.row(v);
+            let faces = topo.vertex_faces.row(v);
+            if ring.is_empty() || faces.is_empty() {
+                return 0.0;
+            }
+            let mut c = [0.0; 3];
+            for &u in ring {
+                c = geometry::add(c, p[u as usize]);
+            }
+            let c = geometry::scale(c, 1.0 / ring.len() as f64);
+            let opposite: f64 = faces
+                .iter()
+                .map(|&f| {
+                    let [a, b, d] = mesh.faces()[f as usize];
+                    let others: Vec<u32> =
+                        [a, b, d].into_iter().filter(|&w| w as usize != v).collect();
+                    match others[..] {
+                        [s, t] => geometry::dist(p[s as usize], p[t as usize]),
+                        _ => 0.0,
+                    }
+                })
+                .sum::<f64>()
+                / faces.len() as f64;
+            if opposite > 0.0 {
+                geometry::dist(p[v], c) / opposite
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// The positions with every spike (ratio above `ratio`) moved to its
+/// neighbours' centroid, and how many were moved; `None` when there are
+/// none.
+pub fn despiked(mesh: &TriMesh, topo: &Topology, ratio: f64) -> Option<(Vec<Vec3>, usize)> {
+    let r = spike_ratios(mesh, topo);
+    let p = mesh.positions();
+    let mut out = p.to_vec();
+    let mut moved = 0;
+    for (v, &rv) in r.iter().enumerate() {
+        if rv > ratio {
+            let ring = topo.vertex_neighbors.row(v);
+            let mut c = [0.0; 3];
+            for &u in ring {
+                c = geometry::add(c, p[u as usize]);
+            }
+            out[v] = geometry::scale(c, 1.0 / ring.len() as f64);
+            moved += 1;
+        }
+    }
+    (moved > 0).then_some((out, moved))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spectral::Spectral;
+    use mesh_core::Shape;
+    use mesh_core::shapes::icosphere;
+
+    /// The sphere with vertices `spikes` pushed out along the radius by
+    /// `height` times the mean edge length.
+    fn spiky(spikes: &[usize], height: f64) -> (TriMesh, TriMesh) {
+        let sphere = icosphere(4, 1.0);
+        let h = sphere.mean_edge_length();
+        let mut p = sphere.positions().to_vec();
+        for &v in spikes {
+            p[v] = geometry::scale(p[v], 1.0 + height * h);
+        }
+        let y = sphere.with_positions(p).unwrap();
+        (sphere, y)
+    }
+
+    #[test]
+    fn spikes_are_found_and_moved_back_and_nothing_else() {
+        let spikes = [5, 400, 1234, 2000];
+        let (sphere, y) = spiky(&spikes, 6.0);
+        let topo = sphere.topology();
+        // The smooth sphere: every vertex well under 1.
+        let r0 = spike_ratios(&sphere, &topo);
+        assert!(
+            r0.iter().all(|&r| r < 0.2),
+            "{:?}",
+            r0.iter().fold(0.0f64, |a, &b| a.max(b))
+        );
+        assert!(despiked(&sphere, &topo, 4.0).is_none());
+        let r = spike_ratios(&y, &topo);
+        let found: Vec<usize> = (0..r.len()).filter(|&v| r[v] > 4.0).collect();
+        assert_eq!(found, spikes);
+        let (p, moved) = despiked(&y, &topo, 4.0).unwrap();
+        assert_eq!(moved, 4);
+        for v in 0..p.len() {
+            let d = geometry::dist(p[v], sphere.positions()[v]);
+            if spikes.contains(&v) {
+                // Back to the ring's centroid, just inside the sphere.
+                assert!(d < 0.01, "vertex {v} left {d} from the sphere");
+            } else {
+                assert_eq!(p[v], y.positions()[v]);
+            }
+        }
+    }
+
+    #[test]
+    fn the_despiked_basis_is_the_sphere_s() {
+        // Spikes add low modes concentrated on them: the spectrum of the
+        // spiky sphere below l = 3 is no longer 1 + 3 + 5 + 7 values of
+        // l (l + 1) (area-normalised: times 4 pi), the despiked one is.
+        let (_, y) = spiky(&[5, 400, 1234, 2000], 8.0);
+        let count_below =
+            |s: &Spectral, limit: f64| s.values.iter().filter(|&&l| l < limit).count();
+        let limit = 4.0 * std::f64::consts::PI * 9.0; // between l = 2 (6) and 3 (12)
+        let raw = Spectral::new(&Shape::new("y", y.clone()), 16).unwrap();
+        assert!(count_below(&raw, limit) > 9, "{:?}", raw.values);
+        let topo = y.topology();
+        let (p, _) = despiked(&y, &topo, 4.0).unwrap();
+        let clean = Spectral::new(&Shape::new("y", y.with_positions(p).unwrap()), 16).unwrap();
+        assert_eq!(count_below(&clean, limit), 9, "{:?}", clean.values);
+        for (l, v) in [(1.0, 1), (2.0, 4)] {
+            let want = 4.0 * std::f64::consts::PI * l * (l + 1.0);
+            assert!(
+                (clean.values[v] - want).abs() < 0.02 * want,
+                "{:?}",
+                clean.values
+            );
+        }
+    }
+}
