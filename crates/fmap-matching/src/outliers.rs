@@ -9,24 +9,27 @@
 //! the centroid of its ring; the mesh, its vertices and its connectivity are
 //! otherwise kept, so the map is still one of Y's own vertices.
 //!
-//! A spike is a vertex whose distance to its neighbours' centroid exceeds
-//! `ratio` times the mean length of its ring's edges (the edges opposite it
-//! in its faces, which its own displacement does not lengthen). On a smooth
-//! surface that distance is a curvature term, a small fraction of the ring's
-//! edges.
+//! A spike is an interior vertex whose distance to its neighbours' centroid
+//! exceeds `ratio` times the mean length of its ring's edges (the edges
+//! opposite it in its faces, which its own displacement does not lengthen).
+//! On a smooth surface that distance is a curvature term, a small fraction
+//! of the ring's edges.
 
 use mesh_core::geometry::{self, Vec3};
 use mesh_core::{Topology, TriMesh};
 
 /// For every vertex, its distance to the centroid of its neighbours over
-/// the mean length of the edges opposite it (0 for a vertex without faces).
+/// the mean length of the edges opposite it (0 for a vertex without faces
+/// and for a boundary vertex, whose open ring has its centroid off to one
+/// side: it is never taken for a spike).
 pub fn spike_ratios(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
     let p = mesh.positions();
+    let boundary = topo.boundary_vertices();
     (0..mesh.n_vertices())
         .map(|v| {
             let ring = topo.vertex_neighbors.row(v);
             let faces = topo.vertex_faces.row(v);
-            if ring.is_empty() || faces.is_empty() {
+            if ring.is_empty() || faces.is_empty() || boundary[v] {
                 return 0.0;
             }
             let mut c = [0.0; 3];
@@ -125,6 +128,34 @@ mod tests {
                 assert_eq!(p[v], y.positions()[v]);
             }
         }
+    }
+
+    #[test]
+    fn boundary_vertices_are_never_spikes() {
+        // A 10 x 10 grid: a corner pulled far out along the diagonal, an
+        // interior vertex raised off the plane; only the second is a spike.
+        let g = mesh_core::shapes::grid(10, 10, 1.0);
+        let topo = g.topology();
+        let boundary = topo.boundary_vertices();
+        let corner = (0..g.n_vertices()).find(|&v| boundary[v]).unwrap();
+        let inner = (0..g.n_vertices())
+            .find(|&v| {
+                !boundary[v]
+                    && topo
+                        .vertex_neighbors
+                        .row(v)
+                        .iter()
+                        .all(|&u| !boundary[u as usize])
+            })
+            .unwrap();
+        let mut p = g.positions().to_vec();
+        p[corner] = geometry::add(p[corner], [-8.0, -8.0, 0.0]);
+        p[inner] = geometry::add(p[inner], [0.0, 0.0, 8.0]);
+        let y = g.with_positions(p).unwrap();
+        let r = spike_ratios(&y, &topo);
+        assert_eq!(r[corner], 0.0);
+        assert!(r[inner] > 4.0, "{}", r[inner]);
+        assert_eq!(despiked(&y, &topo, 4.0).unwrap().1, 1);
     }
 
     #[test]

@@ -53,8 +53,9 @@ pub struct FmParams {
     /// A vertex farther than this many ring edge lengths from its
     /// neighbours' centroid is a spike (shot noise) and is moved to that
     /// centroid for the basis ([`crate::outliers`]; default 4: the nulls
-    /// of both datasets stay under 2, Gaussian noise at strength 5 under
-    /// 3.1, spikes of shot noise above 4.6). Infinity turns it off.
+    /// of both datasets stay under 2, Gaussian noise under 3.1 but for one
+    /// vertex of two of david's, spikes of shot noise above 4.6). Infinity
+    /// turns it off.
     pub spike_ratio: f64,
 }
 
@@ -136,7 +137,7 @@ impl FmParams {
                 format!("must be finite and > 0, got {}", self.search_radius),
             );
         }
-        if !(self.spike_ratio > 0.0) {
+        if self.spike_ratio.is_nan() || self.spike_ratio <= 0.0 {
             return bad(
                 "spike_ratio",
                 format!("must be > 0 (infinity: off), got {}", self.spike_ratio),

@@ -26,6 +26,19 @@ fn bad_shapes_are_errors() {
     };
     let e = FmMatcher::new(p).unwrap_err().to_string();
     assert!(e.contains("k_init"), "{e}");
+    for ratio in [0.0, -1.0, f64::NAN] {
+        let p = FmParams {
+            spike_ratio: ratio,
+            ..FmParams::default()
+        };
+        let e = FmMatcher::new(p).unwrap_err().to_string();
+        assert!(e.contains("spike_ratio"), "{ratio}: {e}");
+    }
+    let off = FmParams {
+        spike_ratio: f64::INFINITY,
+        ..FmParams::default()
+    };
+    assert!(FmMatcher::new(off).is_ok());
     // A small but valid pair works and is dense.
     let c = m.correspond(&sphere, &sphere).unwrap();
     assert_eq!(c.pairs.len(), sphere.mesh().n_vertices());
