@@ -103,6 +103,8 @@ pub struct Prepared {
     pub hoods: Vec<Vec<u32>>,
     /// `S x K` basis rows at the subsample.
     pub phi_sample: Mat<f64>,
+    /// Spikes moved back for the basis ([`outliers::despiked`]).
+    pub spikes: usize,
 }
 
 /// The rows of `m`, one after the other.
@@ -165,12 +167,15 @@ impl FmMatcher {
             // Spikes moved back for the basis and the subsample (a shape of
             // its own, so the shared basis of the mesh stays as it is).
             let topo = shape.topology()?;
-            let despiked = match outliers::despiked(shape.mesh(), &topo, p.spike_ratio) {
-                Some((positions, _)) => Some(Shape::new(
-                    format!("{} (despiked)", shape.name()),
-                    shape.mesh().with_positions(positions)?,
-                )),
-                None => None,
+            let (despiked, spikes) = match outliers::despiked(shape.mesh(), &topo, p.spike_ratio) {
+                Some((positions, moved)) => (
+                    Some(Shape::new(
+                        format!("{} (despiked)", shape.name()),
+                        shape.mesh().with_positions(positions)?,
+                    )),
+                    moved,
+                ),
+                None => (None, 0),
             };
             let basis_shape = despiked.as_ref().unwrap_or(shape);
             let mesh = basis_shape.mesh();
@@ -213,6 +218,7 @@ impl FmMatcher {
                 adjacent,
                 hoods,
                 phi_sample,
+                spikes,
             })
         })
     }
@@ -393,6 +399,8 @@ impl Matcher for FmMatcher {
         }
         Ok(Correspondence::dense(&map)
             .with_diagnostic("dense_rounds", rounds as f64)
-            .with_diagnostic("candidates_per_vertex", candidates))
+            .with_diagnostic("candidates_per_vertex", candidates)
+            .with_diagnostic("spikes_x", x.spikes as f64)
+            .with_diagnostic("spikes_y", y.spikes as f64))
     }
 }

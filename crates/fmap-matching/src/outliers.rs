@@ -131,6 +131,23 @@ mod tests {
     }
 
     #[test]
+    fn fm_reports_the_spikes_it_moved() {
+        use mesh_core::Matcher;
+        let (sphere, y) = spiky(&[5, 400, 1234, 2000], 6.0);
+        let fm = crate::FmMatcher::new(crate::FmParams::default()).unwrap();
+        let c = fm
+            .correspond(&Shape::new("x", sphere), &Shape::new("y", y))
+            .unwrap();
+        let get = |name: &str| {
+            c.diagnostics
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, v)| *v)
+        };
+        assert_eq!((get("spikes_x"), get("spikes_y")), (Some(0.0), Some(4.0)));
+    }
+
+    #[test]
     fn boundary_vertices_are_never_spikes() {
         // A 10 x 10 grid: a corner pulled far out along the diagonal, an
         // interior vertex raised off the plane; only the second is a spike.
