@@ -71,11 +71,16 @@ impl FieldCache {
             wanted.entry(*s).or_default().extend(t);
         }
         let mut todo: Vec<(u32, Vec<u32>)> = Vec::new();
+        // The fields found here are held, not looked up again: another
+        // caller (pairs scored at the same time) may evict them meanwhile.
+        let mut have: HashMap<u32, Arc<Vec<f32>>> = HashMap::new();
         {
             let rows = self.rows.lock().map_err(|_| poisoned())?;
             for (s, mut t) in wanted {
                 match rows.get(&s) {
-                    Some(e) if e.complete || t.iter().all(|&v| e.row[v as usize].is_finite()) => {}
+                    Some(e) if e.complete || t.iter().all(|&v| e.row[v as usize].is_finite()) => {
+                        have.insert(s, e.row.clone());
+                    }
                     // A truncated field that falls short: compute it whole.
                     Some(_) => todo.push((s, Vec::new())),
                     None => {
@@ -112,8 +117,8 @@ impl FieldCache {
             .map(|(s, _)| {
                 fresh
                     .get(s)
-                    .or_else(|| rows.get(s))
                     .map(|e| e.row.clone())
+                    .or_else(|| have.get(s).cloned())
                     .ok_or_else(|| BenchError::Invalid(format!("no field from vertex {s}")))
             })
             .collect::<Result<Vec<_>>>()?;
@@ -140,4 +145,41 @@ impl FieldCache {
 
 fn poisoned() -> BenchError {
     BenchError::Invalid("a worker thread panicked while holding the field cache".into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fields_held_while_another_caller_evicts_them() {
+        // 64 rows at most: one caller keeps asking for 40 cached sources and
+        // one new one, while another fills the cache with new sources.
+        let mesh = mesh_core::shapes::icosphere(3, 1.0);
+        let n = mesh.n_vertices() as u32;
+        let cache = FieldCache::new(&mesh, Method::Dijkstra, 1).unwrap();
+        assert_eq!(cache.capacity, 64);
+        let kept: Vec<(u32, Vec<u32>)> = (0..40).map(|s| (s, vec![])).collect();
+        std::thread::scope(|scope| {
+            let a = scope.spawn(|| {
+                for i in 0..150u32 {
+                    let mut req = kept.clone();
+                    req.push((40 + i % (n - 40), vec![]));
+                    let rows = cache.fields(&req).unwrap();
+                    for ((s, _), r) in req.iter().zip(&rows) {
+                        assert_eq!(r[*s as usize], 0.0);
+                    }
+                }
+            });
+            let b = scope.spawn(|| {
+                for i in 0..150u32 {
+                    let req: Vec<(u32, Vec<u32>)> =
+                        (0..60).map(|j| ((i * 60 + j) % n, vec![])).collect();
+                    cache.fields(&req).unwrap();
+                }
+            });
+            a.join().unwrap();
+            b.join().unwrap();
+        });
+    }
 }
