@@ -18,6 +18,27 @@
 use mesh_core::geometry::{self, Vec3};
 use mesh_core::{Topology, TriMesh};
 
+/// The centroid of the vertices `ring`.
+fn centroid(p: &[Vec3], ring: &[u32]) -> Vec3 {
+    let sum = ring
+        .iter()
+        .fold([0.0; 3], |c, &u| geometry::add(c, p[u as usize]));
+    geometry::scale(sum, 1.0 / ring.len().max(1) as f64)
+}
+
+/// The length of the edge of `face` opposite its vertex `v`.
+fn opposite_edge(p: &[Vec3], face: [u32; 3], v: usize) -> f64 {
+    let [a, b, c] = face.map(|w| w as usize);
+    let (s, t) = if a == v {
+        (b, c)
+    } else if b == v {
+        (c, a)
+    } else {
+        (a, b)
+    };
+    geometry::dist(p[s], p[t])
+}
+
 /// For every vertex, its distance to the centroid of its neighbours over
 /// the mean length of the edges opposite it (0 for a vertex without faces
 /// and for a boundary vertex, whose open ring has its centroid off to one
@@ -32,26 +53,13 @@ pub fn spike_ratios(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
             if ring.is_empty() || faces.is_empty() || boundary[v] {
                 return 0.0;
             }
-            let mut c = [0.0; 3];
-            for &u in ring {
-                c = geometry::add(c, p[u as usize]);
-            }
-            let c = geometry::scale(c, 1.0 / ring.len() as f64);
             let opposite: f64 = faces
                 .iter()
-                .map(|&f| {
-                    let [a, b, d] = mesh.faces()[f as usize];
-                    let others: Vec<u32> =
-                        [a, b, d].into_iter().filter(|&w| w as usize != v).collect();
-                    match others[..] {
-                        [s, t] => geometry::dist(p[s as usize], p[t as usize]),
-                        _ => 0.0,
-                    }
-                })
+                .map(|&f| opposite_edge(p, mesh.faces()[f as usize], v))
                 .sum::<f64>()
                 / faces.len() as f64;
             if opposite > 0.0 {
-                geometry::dist(p[v], c) / opposite
+                geometry::dist(p[v], centroid(p, ring)) / opposite
             } else {
                 0.0
             }
@@ -69,12 +77,7 @@ pub fn despiked(mesh: &TriMesh, topo: &Topology, ratio: f64) -> Option<(Vec<Vec3
     let mut moved = 0;
     for (v, &rv) in r.iter().enumerate() {
         if rv > ratio {
-            let ring = topo.vertex_neighbors.row(v);
-            let mut c = [0.0; 3];
-            for &u in ring {
-                c = geometry::add(c, p[u as usize]);
-            }
-            out[v] = geometry::scale(c, 1.0 / ring.len() as f64);
+            out[v] = centroid(p, topo.vertex_neighbors.row(v));
             moved += 1;
         }
     }
