@@ -17,19 +17,20 @@ fn main() {
     assert!(args.len() >= 3, "usage: localized K THRESHOLD MESH...");
     let k: usize = args[0].parse().unwrap();
     let threshold: f64 = args[1].parse().unwrap();
+    let spike = fmap_matching::FmParams::default().spike_ratio;
     for path in &args[2..] {
         let mesh = mesh_core::io::read_mesh(path).unwrap();
         let topo = mesh.topology();
         let mut ratios = fmap_matching::outliers::spike_ratios(&mesh, &topo);
         ratios.sort_by(|a, b| b.total_cmp(a));
         println!(
-            "{path}: spike ratios, largest ten {:?}, above 4 (fm's default): {}",
+            "{path}: spike ratios, largest ten {:?}, above {spike} (fm's default): {}",
             ratios
                 .iter()
                 .take(10)
                 .map(|r| format!("{r:.2}"))
                 .collect::<Vec<_>>(),
-            ratios.iter().filter(|&&r| r > 4.0).count()
+            ratios.iter().filter(|&&r| r > spike).count()
         );
         let shape = Shape::new(path.clone(), mesh);
         let s = Spectral::new(&shape, k).unwrap();
