@@ -29,6 +29,10 @@ pub struct EvaluateArgs {
     /// Geodesic engine of the evaluation: fmm, heat or dijkstra.
     #[arg(long, default_value = "fmm")]
     geodesics: geodesics::Method,
+    /// Format of the map (default: its header, else by points per line):
+    /// dense, dense0, sparse or surface.
+    #[arg(long)]
+    map_format: Option<mapfile::MapFormat>,
     /// The method name to put in the record.
     #[arg(long, default_value = "file")]
     method: String,
@@ -45,7 +49,7 @@ pub fn run(a: &EvaluateArgs) -> Result<serde_json::Value> {
     let pair = data.load(&key)?;
     let null = data.null_mesh(key.shape)?;
     let sym = data.symmetry(key.shape)?;
-    let c = mapfile::read_correspondence(&a.map)?;
+    let c = mapfile::read_correspondence(&a.map, a.map_format)?;
     let start = Instant::now();
     let fields = FieldCache::new(&null, a.geodesics, benchmark::fields::DEFAULT_BUDGET)?;
     let e = Evaluator::new(null, sym, fields)?;

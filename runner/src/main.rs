@@ -6,7 +6,8 @@
 //! style dataset from a null shape, a creature or the default set),
 //! `dataset-info` (what a dataset directory holds), `default-dataset`,
 //! `render`, `evaluate` (the error measure of one correspondence file) and
-//! `match` (one method on one pair), `tables` (Tables 1-6 from stored records);
+//! `match` (one method on one pair), `score` (a directory of maps computed
+//! elsewhere, as a sweep's records), `tables` (Tables 1-6 from stored records);
 //! without a subcommand, the sweep ([`sweep`]). Errors print one line to
 //! stderr and exit with code 2.
 
@@ -99,6 +100,9 @@ enum Command {
     /// Match a transformed shape to its null with one method; write the
     /// correspondence (the format `runner evaluate` reads).
     Match(methods::MatchArgs),
+    /// Score a directory of maps computed elsewhere (`PAIR.map`) against a
+    /// dataset: the same records and Tables 1-6 as a sweep.
+    Score(sweep::ScoreArgs),
     /// Rebuild Tables 1-6 from the records of a sweep.
     Tables {
         /// The sweep's output directory.
@@ -266,6 +270,7 @@ fn main() -> ExitCode {
         Command::Render(args) => generate::render(args).map(Some),
         Command::Evaluate(args) => evaluate::run(args).map(Some),
         Command::Match(args) => methods::run(args),
+        Command::Score(args) => sweep::score(args).map(|()| None),
         Command::Tables { results } => sweep::tables(results).map(|()| None),
     };
     match out {

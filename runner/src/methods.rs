@@ -1,7 +1,15 @@
-//! The methods the runner knows: the one place a new matcher crate registers.
+//! The methods the runner knows: the one place a new matcher crate registers,
+//! and the methods files (`--methods-file`) that add variants of them and
+//! external programs.
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
+use benchmark::external::{ExternalMatcher, ExternalSpec};
+use benchmark::sweep::Method;
 use mesh_core::Matcher;
+use serde::de::DeserializeOwned;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Duration;
 
 /// Names of every registered method, in table order.
 pub const NAMES: [&str; 6] = ["sm1", "sm2", "lb1", "lb2", "gmds", "fm"];
@@ -9,6 +17,11 @@ pub const NAMES: [&str; 6] = ["sm1", "sm2", "lb1", "lb2", "gmds", "fm"];
 /// Diagnostic methods that fail on purpose (an error, a panic), to check that
 /// a sweep records a failure and goes on; never part of `--all-methods`.
 pub const DIAGNOSTIC: [&str; 2] = ["x-fail", "x-panic"];
+
+/// Extra time an external method's thread is given beyond its own time-out,
+/// for writing its meshes and reading its map: the program is killed at its
+/// time-out, so the record says so rather than the sweep giving up on it.
+const EXTERNAL_GRACE: Duration = Duration::from_secs(30);
 
 /// A method that fails on every pair: with an error, or by panicking.
 struct Failing {
@@ -38,48 +51,306 @@ impl Matcher for Failing {
     }
 }
 
+fn unknown(name: &str) -> anyhow::Error {
+    anyhow!(
+        "unknown method `{name}` (expected one of {}; diagnostic: {})",
+        NAMES.join(", "),
+        DIAGNOSTIC.join(", ")
+    )
+}
+
 /// The matcher called `name`, with its default parameters.
 pub fn matcher(name: &str) -> Result<Box<dyn Matcher>> {
+    with_params(name, &toml::Table::new())
+}
+
+/// `params` as the parameter struct `P` (defaults for what it leaves out).
+/// Each key is tried alone first, so that an unknown or ill-typed field is
+/// named in the error.
+fn parse_params<P: DeserializeOwned>(params: &toml::Table) -> Result<P> {
+    for (key, value) in params {
+        let mut one = toml::Table::new();
+        one.insert(key.clone(), value.clone());
+        toml::Value::Table(one)
+            .try_into::<P>()
+            .map_err(|e| anyhow!("params.{key}: {}", e.message().trim()))?;
+    }
+    toml::Value::Table(params.clone())
+        .try_into::<P>()
+        .map_err(|e| anyhow!("params: {}", e.message().trim()))
+}
+
+/// The built-in matcher `name` with `params` over its defaults, validated.
+fn with_params(name: &str, params: &toml::Table) -> Result<Box<dyn Matcher>> {
     use lb_matching::{LbMatcher, LbParams};
     use spectral_matching::{SmParams, SpectralMatcher};
+    let no_params = || -> Result<()> {
+        if let Some(key) = params.keys().next() {
+            bail!("params.{key}: `{name}` takes no parameters");
+        }
+        Ok(())
+    };
     Ok(match name {
-        "sm1" => Box::new(SpectralMatcher::sm1(SmParams::default())?),
-        "sm2" => Box::new(SpectralMatcher::sm2(SmParams::default())?),
-        "lb1" => Box::new(LbMatcher::lb1(LbParams::default())?),
-        "lb2" => Box::new(LbMatcher::lb2(LbParams::default())?),
-        "gmds" => Box::new(gmds::GmdsMatcher::new(gmds::GmdsParams::default())?),
-        "fm" => Box::new(fmap_matching::FmMatcher::new(
-            fmap_matching::FmParams::default(),
-        )?),
-        "x-fail" => Box::new(Failing { panic: false }),
-        "x-panic" => Box::new(Failing { panic: true }),
-        _ => bail!(
-            "unknown method `{name}` (expected one of {}; diagnostic: {})",
-            NAMES.join(", "),
-            DIAGNOSTIC.join(", ")
-        ),
+        "sm1" => Box::new(SpectralMatcher::sm1(parse_params::<SmParams>(params)?)?),
+        "sm2" => Box::new(SpectralMatcher::sm2(parse_params::<SmParams>(params)?)?),
+        "lb1" => Box::new(LbMatcher::lb1(parse_params::<LbParams>(params)?)?),
+        "lb2" => Box::new(LbMatcher::lb2(parse_params::<LbParams>(params)?)?),
+        "gmds" => Box::new(gmds::GmdsMatcher::new(parse_params(params)?)?),
+        "fm" => Box::new(fmap_matching::FmMatcher::new(parse_params(params)?)?),
+        "x-fail" => {
+            no_params()?;
+            Box::new(Failing { panic: false })
+        }
+        "x-panic" => {
+            no_params()?;
+            Box::new(Failing { panic: true })
+        }
+        _ => return Err(unknown(name)),
     })
+}
+
+/// One `[[method]]` of a methods file.
+#[derive(Debug)]
+enum FileMethod {
+    /// A built-in method with other parameters.
+    Variant {
+        builtin: String,
+        params: toml::Table,
+    },
+    /// A program.
+    External(ExternalSpec),
+}
+
+/// A methods file: `[[method]]` tables, each either a variant (`name`,
+/// `builtin`, `params`) or an external program (`name`, `command`, `density`
+/// and the optional fields of [`ExternalSpec`]).
+#[derive(Debug)]
+pub struct MethodsFile {
+    path: PathBuf,
+    methods: Vec<(String, FileMethod)>,
+}
+
+/// Whether `name` can name records and a directory.
+fn valid_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= 64
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+        && !name.starts_with('.')
+}
+
+impl MethodsFile {
+    /// Read and check `path`: names unique, new and usable as file names,
+    /// every field known. Parameters are checked when the methods are built.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).with_context(|| path.display().to_string())?;
+        Self::parse(path, &text)
+    }
+
+    fn parse(path: &Path, text: &str) -> Result<Self> {
+        let file = path.display();
+        let doc: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            let line = e
+                .span()
+                .map(|s| 1 + text[..s.start.min(text.len())].matches('\n').count());
+            anyhow!(
+                "{file}:{}: {}",
+                line.map_or("?".into(), |l| l.to_string()),
+                e.message().trim()
+            )
+        })?;
+        if let Some(key) = doc.keys().find(|k| *k != "method") {
+            bail!("{file}: unknown key `{key}` (expected `[[method]]` tables)");
+        }
+        let entries = match doc.get("method") {
+            None => bail!("{file}: no `[[method]]` table"),
+            Some(toml::Value::Array(a)) => a.clone(),
+            Some(_) => bail!("{file}: `method` must be an array of tables (`[[method]]`)"),
+        };
+        let mut methods: Vec<(String, FileMethod)> = Vec::new();
+        for (k, entry) in entries.into_iter().enumerate() {
+            let toml::Value::Table(mut t) = entry else {
+                bail!("{file}: method {}: not a table", k + 1);
+            };
+            let name = match t.remove("name") {
+                Some(toml::Value::String(s)) => s,
+                Some(_) => bail!("{file}: method {}: `name` must be a string", k + 1),
+                None => bail!("{file}: method {}: no `name`", k + 1),
+            };
+            let at = format!("{file}: method `{name}`");
+            if !valid_name(&name) {
+                bail!("{at}: a name is letters, digits, `-`, `_` and `.`");
+            }
+            if NAMES.contains(&name.as_str()) || DIAGNOSTIC.contains(&name.as_str()) {
+                bail!("{at}: the name of a built-in method");
+            }
+            if methods.iter().any(|(n, _)| *n == name) {
+                bail!("{at}: named twice");
+            }
+            let method = match (t.contains_key("builtin"), t.contains_key("command")) {
+                (true, true) => bail!("{at}: give `builtin` or `command`, not both"),
+                (false, false) => {
+                    bail!("{at}: needs `builtin` (a variant) or `command` (a program)")
+                }
+                (true, false) => {
+                    let builtin = match t.remove("builtin") {
+                        Some(toml::Value::String(s)) => s,
+                        _ => bail!("{at}: `builtin` must be a string"),
+                    };
+                    let params = match t.remove("params") {
+                        None => toml::Table::new(),
+                        Some(toml::Value::Table(p)) => p,
+                        Some(_) => bail!("{at}: `params` must be a table"),
+                    };
+                    if let Some(key) = t.keys().next() {
+                        bail!(
+                            "{at}: unknown field `{key}` (a variant has `name`, `builtin`, `params`)"
+                        );
+                    }
+                    if !NAMES.contains(&builtin.as_str()) && !DIAGNOSTIC.contains(&builtin.as_str())
+                    {
+                        bail!("{at}: {}", unknown(&builtin));
+                    }
+                    FileMethod::Variant { builtin, params }
+                }
+                (false, true) => {
+                    let spec: ExternalSpec = toml::Value::Table(t)
+                        .try_into()
+                        .map_err(|e| anyhow!("{at}: {}", e.message().trim()))?;
+                    FileMethod::External(spec)
+                }
+            };
+            methods.push((name, method));
+        }
+        Ok(Self {
+            path: path.to_path_buf(),
+            methods,
+        })
+    }
+
+    /// The names, in file order.
+    pub fn names(&self) -> Vec<&str> {
+        self.methods.iter().map(|(n, _)| n.as_str()).collect()
+    }
+
+    fn get(&self, name: &str) -> Option<&FileMethod> {
+        self.methods.iter().find(|(n, _)| n == name).map(|(_, m)| m)
+    }
+}
+
+/// Where methods are looked up, and how long each may take on a pair.
+pub struct Catalog {
+    file: Option<MethodsFile>,
+    pair_timeout: Option<f64>,
+    cache: PathBuf,
+}
+
+impl Catalog {
+    /// The built-in methods, and those of `methods_file` if given.
+    pub fn new(
+        methods_file: Option<&Path>,
+        pair_timeout: Option<f64>,
+        cache: PathBuf,
+    ) -> Result<Self> {
+        let file = methods_file.map(MethodsFile::read).transpose()?;
+        Ok(Self {
+            file,
+            pair_timeout,
+            cache,
+        })
+    }
+
+    /// The methods a sweep runs: the built-in ones (`--all-methods`) or those
+    /// named (`--methods`, built-in or from the file), then every method of
+    /// the file unless `--methods` names some of them (then only those).
+    pub fn select(&self, all: bool, named: &[String]) -> Result<Vec<String>> {
+        let mut names: Vec<String> = if all {
+            NAMES.iter().map(|s| s.to_string()).collect()
+        } else {
+            named.to_vec()
+        };
+        if let Some(file) = &self.file {
+            let picks_from_file = named.iter().any(|n| file.get(n).is_some());
+            if !picks_from_file {
+                names.extend(file.names().into_iter().map(String::from));
+            }
+        }
+        let mut seen = std::collections::HashSet::new();
+        names.retain(|n| seen.insert(n.clone()));
+        if names.is_empty() {
+            bail!(
+                "no method to run: give --all-methods, --methods (one of {}) or --methods-file",
+                NAMES.join(", ")
+            );
+        }
+        Ok(names)
+    }
+
+    /// The method `name`, built (and so validated) now.
+    pub fn method(&self, name: &str) -> Result<Method> {
+        let secs = |t: Option<f64>| t.map(Duration::from_secs_f64);
+        let from_file = self.file.as_ref().and_then(|f| f.get(name).map(|m| (f, m)));
+        let Some((file, m)) = from_file else {
+            return Ok(Method {
+                name: name.to_string(),
+                matcher: Arc::from(matcher(name)?),
+                timeout: secs(self.pair_timeout),
+            });
+        };
+        let at = || format!("{}: method `{name}`", file.path.display());
+        Ok(match m {
+            FileMethod::Variant { builtin, params } => Method {
+                name: name.to_string(),
+                matcher: Arc::from(
+                    with_params(builtin, params).map_err(|e| anyhow!("{}: {e:#}", at()))?,
+                ),
+                timeout: secs(self.pair_timeout),
+            },
+            FileMethod::External(spec) => {
+                let mut spec = spec.clone();
+                spec.timeout = spec.timeout.or(self.pair_timeout);
+                let timeout = secs(spec.timeout).map(|t| t + EXTERNAL_GRACE);
+                let ext = ExternalMatcher::new(name, spec, &[("cache", self.cache.as_path())])
+                    .map_err(|e| anyhow!("{}: {e}", at()))?;
+                Method {
+                    name: name.to_string(),
+                    matcher: Arc::new(ext),
+                    timeout,
+                }
+            }
+        })
+    }
 }
 
 /// Arguments of `runner match`.
 #[derive(clap::Args)]
 pub struct MatchArgs {
     /// The null shape X.
-    null: std::path::PathBuf,
+    null: PathBuf,
     /// The transformed shape Y.
-    target: std::path::PathBuf,
-    /// The method.
+    target: PathBuf,
+    /// The method: built in, or from `--methods-file`.
     #[arg(long)]
     method: String,
+    /// A methods file (variants and external programs).
+    #[arg(long)]
+    methods_file: Option<PathBuf>,
     /// Write the correspondence here (dense: the labels format, one 1-based
     /// vertex of X per vertex of Y; sparse: lines `y x`); default: standard
     /// output.
     #[arg(long)]
-    out: Option<std::path::PathBuf>,
+    out: Option<PathBuf>,
 }
 
 pub fn run(a: &MatchArgs) -> Result<Option<serde_json::Value>> {
-    let m = matcher(&a.method)?;
+    let catalog = Catalog::new(
+        a.methods_file.as_deref(),
+        None,
+        crate::generate::cache_root(None),
+    )?;
+    let method = catalog.method(&a.method)?;
+    let m = method.matcher;
     let x = mesh_core::io::read_mesh(&a.null)?;
     let y = mesh_core::io::read_mesh(&a.target)?;
     let sx = mesh_core::Shape::new(a.null.display().to_string(), x);
@@ -99,15 +370,13 @@ pub fn run(a: &MatchArgs) -> Result<Option<serde_json::Value>> {
             // The map went to standard output; the timing goes to standard error.
             eprintln!(
                 "{}: {:.2} s ({:.2} s preparing the null)",
-                m.name(),
-                total,
-                prepared
+                method.name, total, prepared
             );
             return Ok(None);
         }
     }
     Ok(Some(serde_json::json!({
-        "method": m.name(),
+        "method": method.name,
         "null": a.null.display().to_string(),
         "target": a.target.display().to_string(),
         "out": a.out.as_ref().map(|p| p.display().to_string()),
@@ -116,4 +385,136 @@ pub fn run(a: &MatchArgs) -> Result<Option<serde_json::Value>> {
         "prepare_seconds": prepared,
         "diagnostics": c.diagnostics,
     })))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<MethodsFile> {
+        MethodsFile::parse(Path::new("m.toml"), text)
+    }
+
+    fn build(text: &str, name: &str) -> Result<Method> {
+        let catalog = Catalog {
+            file: Some(parse(text)?),
+            pair_timeout: Some(7.0),
+            cache: PathBuf::from("/cache"),
+        };
+        catalog.method(name)
+    }
+
+    #[test]
+    fn variants_take_validated_parameters() {
+        let text = "[[method]]\nname = \"fm-k80\"\nbuiltin = \"fm\"\nparams = { k_max = 80 }\n";
+        let m = build(text, "fm-k80").unwrap();
+        assert_eq!(m.name, "fm-k80");
+        assert_eq!(m.timeout, Some(Duration::from_secs(7)));
+        for (params, what) in [
+            ("{ k_maxx = 80 }", "params.k_maxx: unknown field `k_maxx`"),
+            ("{ k_max = \"many\" }", "params.k_max: invalid type"),
+            ("{ k_max = 0 }", "k_max"),
+        ] {
+            let text = format!("[[method]]\nname = \"v\"\nbuiltin = \"fm\"\nparams = {params}\n");
+            let e = format!("{:#}", build(&text, "v").err().unwrap());
+            assert!(
+                e.starts_with("m.toml: method `v`: ") && e.contains(what),
+                "{e}"
+            );
+        }
+        let e = format!(
+            "{:#}",
+            build(
+                "[[method]]\nname = \"s\"\nbuiltin = \"sm1\"\nparams = { distance = \"miles\" }\n",
+                "s"
+            )
+            .err()
+            .unwrap()
+        );
+        assert!(
+            e.contains("params.distance: unknown variant `miles`"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn external_methods_are_checked_before_any_run() {
+        let text = "[[method]]\nname = \"ext\"\ncommand = [\"prog\", \"{null}\", \"{target}\", \"{out}\"]\ndensity = \"dense\"\ntimeout = 3\n";
+        let m = build(text, "ext").unwrap();
+        assert_eq!(m.timeout, Some(Duration::from_secs(3) + EXTERNAL_GRACE));
+        for (text, what) in [
+            (
+                "[[method]]\nname = \"e\"\ncommand = [\"p\", \"{null}\", \"{target}\", \"{out}\"]\ndensity = \"dense\"\nformt = \"off\"\n",
+                "unknown field `formt`",
+            ),
+            (
+                "[[method]]\nname = \"e\"\ncommand = [\"p\", \"{null}\", \"{target}\", \"{out}\"]\ndensity = \"thick\"\n",
+                "unknown variant `thick`",
+            ),
+            (
+                "[[method]]\nname = \"e\"\ncommand = [\"p\", \"{null}\", \"{target}\", \"{out}\"]\n",
+                "missing field `density`",
+            ),
+            (
+                "[[method]]\nname = \"e\"\ncommand = [\"p\"]\ndensity = \"dense\"\n",
+                "does not name `{null}`",
+            ),
+        ] {
+            let e = format!("{:#}", build(text, "e").err().unwrap());
+            assert!(
+                e.starts_with("m.toml: method `e`: ") && e.contains(what),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn malformed_files_are_refused_with_the_place() {
+        for (text, what) in [
+            ("[[method]]\nname = \"fm\"\nbuiltin = \"fm\"\n", "built-in"),
+            (
+                "[[method]]\nname = \"a\"\nbuiltin = \"fm\"\n[[method]]\nname = \"a\"\nbuiltin = \"sm1\"\n",
+                "named twice",
+            ),
+            (
+                "[[method]]\nname = \"a b\"\nbuiltin = \"fm\"\n",
+                "a name is",
+            ),
+            ("[[method]]\nname = \"a\"\n", "needs `builtin`"),
+            (
+                "[[method]]\nname = \"a\"\nbuiltin = \"zz\"\n",
+                "unknown method `zz`",
+            ),
+            (
+                "[[method]]\nname = \"a\"\nbuiltin = \"fm\"\nextra = 1\n",
+                "unknown field `extra`",
+            ),
+            ("[methods]\n", "unknown key `methods`"),
+            ("[[method]]\nname = \"a\n", "m.toml:2:"),
+        ] {
+            let e = parse(text)
+                .err()
+                .map(|e| format!("{e:#}"))
+                .unwrap_or_default();
+            assert!(e.starts_with("m.toml") && e.contains(what), "{text:?}: {e}");
+        }
+    }
+
+    #[test]
+    fn the_file_joins_the_named_methods_unless_it_is_picked_from() {
+        let text = "[[method]]\nname = \"a\"\nbuiltin = \"fm\"\n[[method]]\nname = \"b\"\nbuiltin = \"sm1\"\n";
+        let catalog = Catalog {
+            file: Some(parse(text).unwrap()),
+            pair_timeout: None,
+            cache: PathBuf::from("/cache"),
+        };
+        let s = |all, named: &[&str]| {
+            let named: Vec<String> = named.iter().map(|s| s.to_string()).collect();
+            catalog.select(all, &named).unwrap()
+        };
+        assert_eq!(s(false, &["fm"]), ["fm", "a", "b"]);
+        assert_eq!(s(false, &["b"]), ["b"]);
+        assert_eq!(s(false, &[]), ["a", "b"]);
+        assert_eq!(s(true, &[]).len(), NAMES.len() + 2);
+    }
 }

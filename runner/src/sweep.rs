@@ -1,29 +1,22 @@
-//! The sweep: every selected pair of a dataset times every selected method,
-//! evaluated with the paper's measure, one record per (method, pair) written
-//! as soon as it is done, then Tables 1-6.
-//!
-//! Work is scheduled by null shape: each null is loaded, prepared by every
-//! method (eigenvectors, factorizations) and given one field cache, its pairs
-//! run `--pairs-at-once` at a time (default 2; each method parallel inside),
-//! and it is dropped before the next null, so memory holds one null's
-//! precomputation at a time. A method that fails, panics or overruns
-//! `--pair-timeout` on a pair is recorded with its message and the sweep goes
-//! on; `--resume` skips what is recorded, so an interrupted sweep loses nothing
-//! written and ends with the same tables.
+//! The sweep's command line: the methods, the dataset and the selection
+//! of pairs, handed to the executor ([`benchmark::sweep`]), with a progress
+//! bar as its observer; then Tables 1-6 and the summary line. `runner
+//! tables` rebuilds the tables from a sweep's records, `runner score`
+//! scores a directory of maps computed elsewhere the same way.
 
-use crate::generate::{DEFAULT_SEED, DEFAULT_VERTICES, ensure_default};
-use crate::methods;
+use crate::generate::{DEFAULT_SEED, DEFAULT_VERTICES, cache_root, ensure_default};
+use crate::methods::Catalog;
 use anyhow::{Context, Result, bail};
-use benchmark::tables::{Record, Status, Tables};
-use benchmark::{EvalSamples, Evaluator, FieldCache};
+use benchmark::EvalSamples;
+use benchmark::mapfile::MapFormat;
+use benchmark::precomputed::MapDirectory;
+use benchmark::sweep::{Method, Observer, Plan, RecordStore, Settings, Sweep};
+use benchmark::tables::Record;
 use dataset::{Class, Dataset, PairKey};
 use indicatif::{ProgressBar, ProgressStyle};
-use mesh_core::{Correspondence, Matcher, Shape};
-use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// Arguments of the sweep (the runner without a subcommand).
 #[derive(clap::Args, Clone, Debug)]
@@ -31,9 +24,15 @@ pub struct SweepArgs {
     /// Run every registered method.
     #[arg(long)]
     pub all_methods: bool,
-    /// Methods to run, comma-separated (sm1, sm2, ...).
+    /// Methods to run, comma-separated (sm1, sm2, ..., or names from
+    /// `--methods-file`).
     #[arg(long, value_delimiter = ',')]
     pub methods: Vec<String>,
+    /// A TOML file of more methods (variants of built-in ones, external
+    /// programs); they join the sweep unless `--methods` names some of them,
+    /// then only those run. See docs/architecture.md.
+    #[arg(long)]
+    pub methods_file: Option<PathBuf>,
     /// A dataset in the SHREC'10 layout; without it, the embedded default
     /// dataset (generated into the cache on first use).
     #[arg(long)]
@@ -83,40 +82,44 @@ pub struct SweepArgs {
     pub strict: bool,
 }
 
-/// What a sweep set out to do, stored in `OUT/sweep.json` so that `runner
-/// tables` can rebuild the tables from the records alone.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Plan {
-    /// The dataset directory.
-    pub data: String,
-    /// Methods, in table order.
-    pub methods: Vec<String>,
-    /// Pairs, `NNNN.class.k`.
-    pub pairs: Vec<String>,
-}
+/// The progress bar as the executor's observer.
+struct Progress(ProgressBar);
 
-fn record_path(out: &Path, method: &str, pair: &str) -> PathBuf {
-    out.join("records")
-        .join(method)
-        .join(format!("{pair}.json"))
-}
-
-fn read_record(path: &Path) -> Option<Record> {
-    let text = std::fs::read_to_string(path).ok()?;
-    serde_json::from_str(&text).ok()
-}
-
-fn write_json(path: &Path, v: &impl Serialize) -> Result<()> {
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
+impl Observer for Progress {
+    fn planned(&self, runs: usize) {
+        self.0.set_length(runs as u64);
     }
-    let text = serde_json::to_string_pretty(v)?;
-    mesh_core::io::write_atomically(path, |w| {
-        use std::io::Write;
-        w.write_all(text.as_bytes())?;
-        w.write_all(b"\n")
-    })?;
-    Ok(())
+
+    fn skipped(&self, runs: usize) {
+        self.0.inc(runs as u64);
+    }
+
+    fn preparing(&self, shape: u16) {
+        self.0.set_message(format!("shape {shape:04}: preparing"));
+    }
+
+    fn running(&self, method: &str, pair: &PairKey) {
+        self.0.set_message(format!("{} {method}", pair.stem()));
+    }
+
+    fn recorded(&self, _record: &Record) {
+        self.0.inc(1);
+    }
+}
+
+fn progress_bar(quiet: bool) -> ProgressBar {
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(0)
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} runs  {msg}  [{elapsed} elapsed, {eta} left]",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
 }
 
 /// Peak resident memory of this process, from /proc (Linux), in MB.
@@ -127,100 +130,30 @@ fn peak_memory_mb() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
-/// Name of the threads methods run in; their panics are recorded, not printed.
-const METHOD_THREAD: &str = "method";
-
-/// Keep the default panic report for every thread but the methods' own.
-fn quiet_method_panics() {
-    let default = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        if std::thread::current().name() != Some(METHOD_THREAD) {
-            default(info);
-        }
-    }));
-}
-
-/// Run `m` on one pair in a thread of its own, so that a panic is caught and
-/// a time-out can be given up on (the thread is then left to finish alone).
-fn run_method(
-    m: Arc<dyn Matcher>,
-    null: Arc<Shape>,
-    target: Arc<Shape>,
-    timeout: Option<Duration>,
-) -> (std::result::Result<Correspondence, (Status, String)>, f64) {
-    let (tx, rx) = std::sync::mpsc::channel();
-    let start = Instant::now();
-    let spawned = std::thread::Builder::new()
-        .name(METHOD_THREAD.into())
-        .spawn(move || {
-            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                m.correspond(&null, &target)
-            }));
-            let _ = tx.send(r);
-        });
-    if let Err(e) = spawned {
-        return (
-            Err((Status::Failed, format!("could not start a thread: {e}"))),
-            0.0,
-        );
-    }
-    let got = match timeout {
-        Some(t) => rx
-            .recv_timeout(t)
-            .map_err(|e| matches!(e, std::sync::mpsc::RecvTimeoutError::Timeout)),
-        None => rx.recv().map_err(|_| false),
-    };
-    let secs = start.elapsed().as_secs_f64();
-    let r = match got {
-        Ok(Ok(Ok(c))) => Ok(c),
-        Ok(Ok(Err(e))) => Err((Status::Failed, e.to_string())),
-        Ok(Err(panic)) => {
-            let msg = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            Err((Status::Failed, format!("panicked: {msg}")))
-        }
-        Err(true) => Err((
-            Status::Timeout,
-            format!(
-                "no answer within {:.1} s",
-                timeout.map_or(0.0, |t| t.as_secs_f64())
-            ),
-        )),
-        Err(false) => Err((
-            Status::Failed,
-            "the method's thread ended without an answer".into(),
-        )),
-    };
-    (r, secs)
-}
-
-/// The whole sweep; returns the process's exit code.
-pub fn run(a: &SweepArgs) -> Result<u8> {
-    let start = Instant::now();
-    quiet_method_panics();
-    if let Some(j) = a.jobs {
+fn set_threads(jobs: Option<usize>) -> Result<()> {
+    if let Some(j) = jobs {
         rayon::ThreadPoolBuilder::new()
             .num_threads(j.max(1))
             .build_global()
             .context("--jobs")?;
     }
-    let names: Vec<String> = if a.all_methods {
-        methods::NAMES.iter().map(|s| s.to_string()).collect()
-    } else {
-        a.methods.clone()
-    };
-    if names.is_empty() {
-        bail!(
-            "no method to run: give --all-methods or --methods (one of {})",
-            methods::NAMES.join(", ")
-        );
-    }
-    let matchers: Vec<Arc<dyn Matcher>> = names
+    Ok(())
+}
+
+/// The whole sweep; returns the process's exit code.
+pub fn run(a: &SweepArgs) -> Result<u8> {
+    let start = Instant::now();
+    set_threads(a.jobs)?;
+    let catalog = Catalog::new(
+        a.methods_file.as_deref(),
+        a.pair_timeout,
+        cache_root(a.cache.as_deref()),
+    )?;
+    let names = catalog.select(a.all_methods, &a.methods)?;
+    // Every method is built, and so validated, before anything runs.
+    let methods: Vec<Method> = names
         .iter()
-        .map(|n| methods::matcher(n).map(Arc::from))
+        .map(|n| catalog.method(n))
         .collect::<Result<_>>()?;
     let data_dir = match &a.data {
         Some(d) => d.clone(),
@@ -264,304 +197,163 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
         methods: names.clone(),
         pairs: selected.iter().map(|k| k.stem()).collect(),
     };
-    std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
-    write_json(&a.out.join("sweep.json"), &plan)?;
-    let bar = if a.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new((selected.len() * names.len()) as u64)
+    let store = RecordStore::create(&a.out)?;
+    store.write_plan(&plan)?;
+    let settings = Settings {
+        eval_samples: a.eval_samples,
+        geodesics: a.geodesics,
+        pairs_at_once: a.pairs_at_once,
+        resume: a.resume,
+        ..Settings::default()
     };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{bar:30} {pos}/{len} runs  {msg}  [{elapsed} elapsed, {eta} left]",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    let timeout = a.pair_timeout.map(Duration::from_secs_f64);
-    let mut shapes: Vec<u16> = selected.iter().map(|k| k.shape).collect();
-    shapes.dedup();
-    for shape in shapes {
-        let pairs: Vec<PairKey> = selected
-            .iter()
-            .copied()
-            .filter(|k| k.shape == shape)
-            .collect();
-        // What is left to do on this null.
-        let todo: Vec<(PairKey, Vec<usize>)> = pairs
-            .iter()
-            .map(|k| {
-                let left: Vec<usize> = (0..names.len())
-                    .filter(|&i| {
-                        !(a.resume
-                            && read_record(&record_path(&a.out, &names[i], &k.stem())).is_some())
-                    })
-                    .collect();
-                (*k, left)
-            })
-            .collect();
-        let done = todo
-            .iter()
-            .map(|(_, l)| names.len() - l.len())
-            .sum::<usize>();
-        bar.inc(done as u64);
-        if todo.iter().all(|(_, l)| l.is_empty()) {
-            continue;
-        }
-        bar.set_message(format!("shape {shape:04}: preparing"));
-        // The null, its preparation and its evaluator; if any of it fails,
-        // every run of this null is recorded as failed and the sweep goes on.
-        let setup = || -> Result<(Arc<Shape>, Evaluator)> {
-            let null_mesh = data.null_mesh(shape)?;
-            let sym = data.symmetry(shape)?;
-            let null = Arc::new(Shape::new(format!("{shape:04}.null.0"), null_mesh.clone()));
-            // A failed or panicking preparation fails again on each pair,
-            // where it is recorded; it does not stop the sweep.
-            for m in &matchers {
-                let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| m.prepare(&null)));
-            }
-            let fields =
-                FieldCache::new(&null_mesh, a.geodesics, benchmark::fields::DEFAULT_BUDGET)?;
-            Ok((null, Evaluator::new(null_mesh, sym, fields)?))
-        };
-        let (null, evaluator) = match setup() {
-            Ok(v) => v,
-            Err(e) => {
-                let msg = format!("null shape {shape:04}: {e:#}");
-                for (key, left) in &todo {
-                    for &i in left {
-                        let rec = Record {
-                            method: names[i].clone(),
-                            pair: key.stem(),
-                            status: Status::Failed,
-                            message: Some(msg.clone()),
-                            score: None,
-                            seconds: 0.0,
-                            diagnostics: vec![],
-                        };
-                        write_json(&record_path(&a.out, &names[i], &key.stem()), &rec)?;
-                        bar.inc(1);
-                    }
-                }
-                continue;
-            }
-        };
-        // Up to `--pairs-at-once` pairs at a time, each in a scoped thread of
-        // its own (not a pool worker: a method runs in a thread of its own and
-        // uses the rayon pool inside, which a pool worker waiting for it would
-        // deadlock). The first error stops the others taking new pairs.
-        let ctx = PairContext {
-            a,
-            names: &names,
-            matchers: &matchers,
-            data: &data,
-            null: &null,
-            evaluator: &evaluator,
-            timeout,
-            bar: &bar,
-        };
-        let work: Vec<&(PairKey, Vec<usize>)> =
-            todo.iter().filter(|(_, left)| !left.is_empty()).collect();
-        let next = AtomicUsize::new(0);
-        let stop = AtomicBool::new(false);
-        let workers = a.pairs_at_once.clamp(1, work.len().max(1));
-        let results: Vec<Result<()>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = (0..workers)
-                .map(|_| {
-                    scope.spawn(|| -> Result<()> {
-                        while !stop.load(Ordering::Relaxed) {
-                            let Some((key, left)) = work.get(next.fetch_add(1, Ordering::Relaxed))
-                            else {
-                                break;
-                            };
-                            if let Err(e) = run_pair(&ctx, key, left) {
-                                stop.store(true, Ordering::Relaxed);
-                                return Err(e);
-                            }
-                        }
-                        Ok(())
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| {
-                    h.join()
-                        .unwrap_or_else(|_| Err(anyhow::anyhow!("a sweep worker panicked")))
-                })
-                .collect()
-        });
-        results.into_iter().collect::<Result<()>>()?;
-    }
-    bar.finish_and_clear();
-    let (tables, counts) = write_tables(&a.out, &plan)?;
+    let progress = Progress(progress_bar(a.quiet));
+    Sweep::new(&data, &methods, selected)
+        .settings(settings)
+        .store(&store)
+        .run(&progress)?;
+    progress.0.finish_and_clear();
+    let (tables, counts) = store.write_tables(&plan)?;
     if !a.quiet {
         println!("{}", tables.to_markdown());
     }
-    let (ok, failed, timed_out) = counts;
     println!(
-        "{} pairs x {} methods: {ok} scored, {failed} failed, {timed_out} timed out in {:.1} s; tables in {} (peak memory {})",
+        "{} pairs x {} methods: {} scored, {} failed, {} timed out in {:.1} s; tables in {} (peak memory {})",
         plan.pairs.len(),
         plan.methods.len(),
+        counts.ok,
+        counts.failed,
+        counts.timed_out,
         start.elapsed().as_secs_f64(),
         a.out.join("tables.md").display(),
         peak_memory_mb().map_or("unknown".into(), |m| format!("{m:.0} MB")),
     );
-    Ok(if a.strict && failed + timed_out > 0 {
+    Ok(if a.strict && counts.failed + counts.timed_out > 0 {
         1
     } else {
         0
     })
 }
 
-/// What every pair of one null shares.
-struct PairContext<'a> {
-    a: &'a SweepArgs,
-    names: &'a [String],
-    matchers: &'a [Arc<dyn Matcher>],
-    data: &'a Dataset,
-    null: &'a Arc<Shape>,
-    evaluator: &'a Evaluator,
-    timeout: Option<Duration>,
-    bar: &'a ProgressBar,
-}
-
-/// Run the methods `left` (indices into `names`) on the pair `key`, score
-/// them together and write their records.
-fn run_pair(ctx: &PairContext<'_>, key: &PairKey, left: &[usize]) -> Result<()> {
-    let PairContext {
-        a,
-        names,
-        matchers,
-        data,
-        null,
-        evaluator,
-        timeout,
-        bar,
-    } = *ctx;
-    let stem = key.stem();
-    let record =
-        |i: usize, status: Status, message: Option<String>, score, secs, diagnostics| Record {
-            method: names[i].clone(),
-            pair: stem.clone(),
-            status,
-            message,
-            score,
-            seconds: secs,
-            diagnostics,
-        };
-    let pair = match data.load(key) {
-        Ok(p) => p,
-        Err(e) => {
-            for &i in left {
-                write_json(
-                    &record_path(&a.out, &names[i], &stem),
-                    &record(i, Status::Failed, Some(e.to_string()), None, 0.0, vec![]),
-                )?;
-                bar.inc(1);
-            }
-            return Ok(());
-        }
-    };
-    let target = Arc::new(Shape::new(stem.clone(), pair.mesh.clone()));
-    let mut outcomes = Vec::new();
-    for &i in left {
-        bar.set_message(format!("{stem} {}", names[i]));
-        let (r, secs) = run_method(matchers[i].clone(), null.clone(), target.clone(), timeout);
-        outcomes.push((i, r, secs));
-    }
-    // Score the successful ones together (shared fields).
-    let ok: Vec<&Correspondence> = outcomes
-        .iter()
-        .filter_map(|(_, r, _)| r.as_ref().ok())
-        .collect();
-    // An evaluation that cannot run at all fails each method's run.
-    let (mut scores, eval_error) = match Evaluator::sample(&pair.mesh, a.eval_samples)
-        .and_then(|sample| evaluator.score_all(&pair.mesh, &pair.labels, &ok, &sample))
-    {
-        Ok(v) => (v.into_iter(), None),
-        Err(e) => (Vec::new().into_iter(), Some(e.to_string())),
-    };
-    for (i, r, secs) in outcomes {
-        let rec = match r {
-            Ok(c) => match scores.next() {
-                Some(Ok(s)) => record(i, Status::Ok, None, Some(s), secs, c.diagnostics.clone()),
-                Some(Err(e)) => record(
-                    i,
-                    Status::Failed,
-                    Some(format!("evaluation: {e}")),
-                    None,
-                    secs,
-                    c.diagnostics.clone(),
-                ),
-                None => record(
-                    i,
-                    Status::Failed,
-                    Some(format!(
-                        "evaluation: {}",
-                        eval_error.as_deref().unwrap_or("not evaluated")
-                    )),
-                    None,
-                    secs,
-                    vec![],
-                ),
-            },
-            Err((status, msg)) => record(i, status, Some(msg), None, secs, vec![]),
-        };
-        write_json(&record_path(&a.out, &names[i], &stem), &rec)?;
-        bar.inc(1);
-    }
+/// `runner tables --results DIR`.
+pub fn tables(results: &Path) -> Result<()> {
+    let store = RecordStore::open(results);
+    let plan = store.read_plan()?;
+    let (tables, c) = store.write_tables(&plan)?;
+    println!("{}", tables.to_markdown());
+    println!(
+        "{} scored, {} failed, {} timed out; tables in {}",
+        c.ok,
+        c.failed,
+        c.timed_out,
+        results.join("tables.md").display()
+    );
     Ok(())
 }
 
-/// Rebuild the tables of `plan` from the records in `out`, write them in
-/// every format, and count the records by status.
-pub fn write_tables(out: &Path, plan: &Plan) -> Result<(Tables, (usize, usize, usize))> {
-    let mut records = Vec::new();
-    let mut counts = (0, 0, 0);
-    for m in &plan.methods {
-        for p in &plan.pairs {
-            if let Some(r) = read_record(&record_path(out, m, p)) {
-                match r.status {
-                    Status::Ok => counts.0 += 1,
-                    Status::Failed => counts.1 += 1,
-                    Status::Timeout => counts.2 += 1,
-                }
-                records.push(r);
-            }
+/// Arguments of `runner score`.
+#[derive(clap::Args)]
+pub struct ScoreArgs {
+    /// The dataset the maps are of (SHREC'10 layout).
+    #[arg(long)]
+    data: PathBuf,
+    /// The directory of map files, `PAIR.map` (for example
+    /// `0002.isometry.3.map`); pairs without a file are counted as missing.
+    #[arg(long)]
+    maps: PathBuf,
+    /// The method name the records and tables carry.
+    #[arg(long)]
+    name: String,
+    /// Where records and tables go (default: `results-NAME`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Format of every map file (default: each file's header, else by points
+    /// per line): dense, dense0, sparse or surface.
+    #[arg(long)]
+    map_format: Option<MapFormat>,
+    /// Vertices of a dense map evaluated: a count or `all`.
+    #[arg(long, default_value = "512")]
+    eval_samples: EvalSamples,
+    /// Geodesic engine of the evaluation: fmm, heat or dijkstra.
+    #[arg(long, default_value = "fmm")]
+    geodesics: geodesics::Method,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// No tables on the terminal; only the summary line.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// `runner score`: the maps of `--maps` scored like a method's runs.
+pub fn score(a: &ScoreArgs) -> Result<()> {
+    let start = Instant::now();
+    set_threads(a.jobs)?;
+    if !a.maps.is_dir() {
+        bail!("{}: not a directory of maps", a.maps.display());
+    }
+    let data = Dataset::open(&a.data)?;
+    let keys: Vec<PairKey> = data.pairs().iter().map(|p| p.key).collect();
+    if keys.is_empty() {
+        bail!("{}: no pair in the dataset", a.data.display());
+    }
+    let maps = MapDirectory::new(&a.name, &a.maps, a.map_format);
+    let stems: Vec<String> = keys.iter().map(|k| k.stem()).collect();
+    // Files that name no pair of the dataset are reported, not scored.
+    let strays = std::fs::read_dir(&a.maps)
+        .with_context(|| a.maps.display().to_string())?
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().to_string();
+            name.strip_suffix(".map")
+                .is_some_and(|stem| !stems.iter().any(|s| s == stem))
+        })
+        .count();
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("results-{}", a.name)));
+    let plan = Plan {
+        data: a.data.display().to_string(),
+        methods: vec![a.name.clone()],
+        pairs: stems,
+    };
+    let store = RecordStore::create(&out)?;
+    store.write_plan(&plan)?;
+    let methods = [Method::new(Arc::new(maps.clone()))];
+    let settings = Settings {
+        eval_samples: a.eval_samples,
+        geodesics: a.geodesics,
+        ..Settings::default()
+    };
+    // Records of earlier scorings of pairs whose file is now absent would
+    // be counted as this one's; they are removed.
+    for k in &keys {
+        if !maps.has(&k.stem()) {
+            let _ = std::fs::remove_file(store.record_path(&a.name, &k.stem()));
         }
     }
-    let expected: Vec<PairKey> = records_keys(&plan.pairs);
-    let tables = Tables::new(&records, &plan.methods, &expected);
-    let put = |name: &str, text: String| -> Result<()> {
-        mesh_core::io::write_atomically(&out.join(name), |w| {
-            use std::io::Write;
-            w.write_all(text.as_bytes())
-        })?;
-        Ok(())
-    };
-    put("tables.md", tables.to_markdown())?;
-    put("tables.csv", tables.to_csv())?;
-    put("tables.tex", tables.to_latex())?;
-    put("tables.json", serde_json::to_string_pretty(&tables)? + "\n")?;
-    Ok((tables, counts))
-}
-
-fn records_keys(pairs: &[String]) -> Vec<PairKey> {
-    pairs.iter().filter_map(|p| p.parse().ok()).collect()
-}
-
-/// `runner tables --results DIR`.
-pub fn tables(results: &Path) -> Result<()> {
-    let plan_file = results.join("sweep.json");
-    let text =
-        std::fs::read_to_string(&plan_file).with_context(|| plan_file.display().to_string())?;
-    let plan: Plan =
-        serde_json::from_str(&text).with_context(|| plan_file.display().to_string())?;
-    let (tables, (ok, failed, timed_out)) = write_tables(results, &plan)?;
-    println!("{}", tables.to_markdown());
+    Sweep::new(&data, &methods, keys)
+        .settings(settings)
+        .store(&store)
+        .skip(|_, k| !maps.has(&k.stem()))
+        .run(&benchmark::sweep::Silent)?;
+    let (tables, c) = store.write_tables(&plan)?;
+    if !a.quiet {
+        println!("{}", tables.to_markdown());
+    }
     println!(
-        "{ok} scored, {failed} failed, {timed_out} timed out; tables in {}",
-        results.join("tables.md").display()
+        "{} pairs: {} scored, {} failed, {} missing in {:.1} s; tables in {}{}",
+        plan.pairs.len(),
+        c.ok,
+        c.failed,
+        c.missing,
+        start.elapsed().as_secs_f64(),
+        out.join("tables.md").display(),
+        if strays > 0 {
+            format!(" ({strays} files in {} name no pair)", a.maps.display())
+        } else {
+            String::new()
+        }
     );
     Ok(())
 }

@@ -1,11 +1,14 @@
 //! Matchers scored on the surviving real SHREC'10 isometry pairs (the dog,
 //! shape 0002, and the horse, shape 0003, at strengths 1 to 5), as the method
-//! crates' real-data tests do.
+//! crates' real-data tests do: through the sweep executor, so each null is
+//! prepared once by every method and shared by its pairs, as in a sweep.
 
-use crate::{BenchError, EvalSamples, Evaluator, FieldCache, Result};
+use crate::sweep::{Method, Settings, Silent, Sweep};
+use crate::{BenchError, EvalSamples, Result, Status};
 use dataset::{Class, Dataset, PairKey};
-use mesh_core::{Matcher, Shape};
+use mesh_core::Matcher;
 use std::path::Path;
+use std::sync::Arc;
 
 /// One method on one pair.
 #[derive(Clone, Debug)]
@@ -22,52 +25,75 @@ pub struct RealScore {
     pub diagnostics: Vec<(String, f64)>,
 }
 
-/// Score every method on the ten isometry pairs of the SHREC'10 directory
-/// `shrec10`, in pair order, skipping `(method, pair)` where `skip` says so;
-/// each null is one [`Shape`] shared by all its pairs and methods, as in a
-/// sweep.
-pub fn isometry_pairs(
-    shrec10: &Path,
-    methods: &[&dyn Matcher],
-    samples: EvalSamples,
-    skip: impl Fn(usize, &PairKey) -> bool,
-) -> Result<Vec<RealScore>> {
-    let d = Dataset::open(shrec10)?;
-    let mut out = Vec::new();
-    for shape in [2u16, 3] {
-        let null_mesh = d.null_mesh(shape)?;
-        let sym = d.symmetry(shape)?;
-        let null = Shape::new(format!("{shape:04}.null"), null_mesh.clone());
-        let fields = FieldCache::new(&null_mesh, geodesics::Method::Fmm, 1 << 30)?;
-        let e = Evaluator::new(null_mesh, sym, fields)?;
-        for strength in 1..=5 {
-            let pair = PairKey {
+/// The ten isometry pairs, in order.
+pub fn isometry_keys() -> Vec<PairKey> {
+    [2u16, 3]
+        .into_iter()
+        .flat_map(|shape| {
+            (1..=5).map(move |strength| PairKey {
                 shape,
                 class: Class::Isometry,
                 strength,
-            };
-            let loaded = d.load(&pair)?;
-            let target = Shape::new(pair.stem(), loaded.mesh.clone());
-            let sample = Evaluator::sample(&loaded.mesh, samples)?;
-            for (method, m) in methods.iter().enumerate() {
-                if skip(method, &pair) {
-                    continue;
-                }
-                let t = std::time::Instant::now();
-                let c = m.correspond(&null, &target).map_err(|e| {
-                    BenchError::Invalid(format!("{} on {}: {e}", m.name(), pair.stem()))
-                })?;
-                let seconds = t.elapsed().as_secs_f64();
-                let s = e.score(&loaded.mesh, &loaded.labels, &c, &sample)?;
-                out.push(RealScore {
-                    pair,
-                    method,
-                    d: s.d,
-                    seconds,
-                    diagnostics: c.diagnostics,
-                });
-            }
-        }
+            })
+        })
+        .collect()
+}
+
+/// Score every method on the ten isometry pairs of the SHREC'10 directory
+/// `shrec10`, in pair order then method order, leaving out `(method, pair)`
+/// where `skip` says so. Pairs run one at a time, so that the seconds are
+/// those of one pair alone. A run that fails is an error naming the method
+/// and the pair.
+pub fn isometry_pairs(
+    shrec10: &Path,
+    methods: &[Arc<dyn Matcher>],
+    samples: EvalSamples,
+    skip: impl Fn(usize, &PairKey) -> bool + Sync,
+) -> Result<Vec<RealScore>> {
+    let data = Dataset::open(shrec10)?;
+    // Records are named by index: two variants of one method share a name.
+    let entries: Vec<Method> = methods
+        .iter()
+        .enumerate()
+        .map(|(i, m)| Method {
+            name: i.to_string(),
+            matcher: m.clone(),
+            timeout: None,
+        })
+        .collect();
+    let keys = isometry_keys();
+    let settings = Settings {
+        eval_samples: samples,
+        pairs_at_once: 1,
+        ..Settings::default()
+    };
+    let records = Sweep::new(&data, &entries, keys.clone())
+        .settings(settings)
+        .skip(skip)
+        .run(&Silent)?;
+    let mut out = Vec::with_capacity(records.len());
+    for r in records {
+        let method: usize = r
+            .method
+            .parse()
+            .map_err(|_| BenchError::Invalid(format!("unexpected method `{}`", r.method)))?;
+        let name = methods[method].name();
+        let (Status::Ok, Some(score), Some(pair)) = (r.status, r.score.as_ref(), r.key()) else {
+            return Err(BenchError::Invalid(format!(
+                "{name} on {}: {}",
+                r.pair,
+                r.message.as_deref().unwrap_or("no score")
+            )));
+        };
+        out.push(RealScore {
+            pair,
+            method,
+            d: score.d,
+            seconds: r.seconds,
+            diagnostics: r.diagnostics,
+        });
     }
+    let position = |k: &PairKey| keys.iter().position(|p| p == k);
+    out.sort_by_key(|s| (position(&s.pair), s.method));
     Ok(out)
 }

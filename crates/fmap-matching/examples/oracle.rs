@@ -16,6 +16,7 @@ use faer::Mat;
 use fmap_matching::{FmMatcher, FmParams, zoomout};
 use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape};
 use std::collections::HashMap;
+use std::sync::Arc;
 
 /// The nearest-neighbour map of the ground truth's functional map.
 struct Oracle {
@@ -75,7 +76,7 @@ fn main() {
         fm: fm.clone(),
         labels,
     };
-    let methods: [&dyn Matcher; 2] = [&fm, &oracle];
+    let methods: [Arc<dyn Matcher>; 2] = [Arc::new(fm), Arc::new(oracle)];
     let scores =
         benchmark::real::isometry_pairs(&dir, &methods, EvalSamples::All, |_, _| false).unwrap();
     println!("| pair | fm, K = {k} | nearest neighbours of the true C |");

@@ -1,6 +1,6 @@
 //! fm with a few parameters changed, scored with the paper's measure on
 //! chosen pairs of any dataset in the SHREC'10 layout (S = 512 evaluation
-//! samples, fast marching, as a sweep): the tool behind the variant tables
+//! samples, fast marching, through the sweep executor): the tool behind the variant tables
 //! of `docs/results.md`.
 //!
 //!     cargo run --release -p fmap-matching --example variants -- DATA PAIR[,PAIR...] [name=value ...]
@@ -11,10 +11,10 @@
 
 #![allow(clippy::unwrap_used)] // an example: a failure ends it
 
-use benchmark::{EvalSamples, Evaluator, FieldCache};
+use benchmark::sweep::{Method, Settings, Silent, Sweep};
 use dataset::{Dataset, PairKey};
 use fmap_matching::{FmMatcher, FmParams};
-use mesh_core::{Matcher, Shape};
+use std::sync::Arc;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -45,23 +45,23 @@ fn main() {
         }
     }
     let fm = FmMatcher::new(p).unwrap();
+    let methods = [Method::new(Arc::new(fm))];
+    let settings = Settings {
+        field_budget: 1 << 28,
+        pairs_at_once: 1,
+        ..Settings::default()
+    };
+    let mut records = Sweep::new(&d, &methods, pairs.clone())
+        .settings(settings)
+        .run(&Silent)
+        .unwrap();
+    records.sort_by_key(|r| pairs.iter().position(|p| p.stem() == r.pair));
     let mut total = 0.0;
-    for pair in &pairs {
-        let x = d.null_mesh(pair.shape).unwrap();
-        let sym = d.symmetry(pair.shape).unwrap();
-        let fields = FieldCache::new(&x, geodesics::Method::Fmm, 1 << 28).unwrap();
-        let e = Evaluator::new(x.clone(), sym, fields).unwrap();
-        let loaded = d.load(pair).unwrap();
-        let (null, target) = (
-            Shape::new("null", x),
-            Shape::new(pair.stem(), loaded.mesh.clone()),
-        );
-        let t = std::time::Instant::now();
-        let c = fm.correspond(&null, &target).unwrap();
-        let seconds = t.elapsed().as_secs_f64();
-        let sample = Evaluator::sample(&loaded.mesh, EvalSamples::Count(512)).unwrap();
-        let s = e.score(&loaded.mesh, &loaded.labels, &c, &sample).unwrap();
-        println!("{} {:.2} ({:.1} s)", pair.stem(), s.d, seconds);
+    for r in &records {
+        let s = r.score.as_ref().unwrap_or_else(|| {
+            panic!("{}: {}", r.pair, r.message.as_deref().unwrap_or("no score"))
+        });
+        println!("{} {:.2} ({:.1} s)", r.pair, s.d, r.seconds);
         total += s.d;
     }
     println!(

@@ -3,7 +3,8 @@
 use mesh_core::{MatchError, MeshError};
 
 /// Parameters, with the defaults used in the benchmark.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct FmParams {
     /// Eigenfunctions of the cotangent Laplacian, the constant one included:
     /// the size ZoomOut ends at (default 100).

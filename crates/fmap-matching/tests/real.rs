@@ -7,6 +7,7 @@
 use benchmark::EvalSamples;
 use fmap_matching::{FmMatcher, FmParams};
 use mesh_core::Matcher;
+use std::sync::Arc;
 
 #[test]
 fn real_isometry_pairs_beat_the_pyfm_reference() {
@@ -14,7 +15,7 @@ fn real_isometry_pairs_beat_the_pyfm_reference() {
         return;
     };
     let fm = FmMatcher::new(FmParams::default()).unwrap();
-    let methods: [&dyn Matcher; 1] = [&fm];
+    let methods: [Arc<dyn Matcher>; 1] = [Arc::new(fm)];
     let scores = benchmark::real::isometry_pairs(
         &data.join("shrec10"),
         &methods,

@@ -3,7 +3,8 @@
 use mesh_core::{MatchError, MeshError};
 
 /// Parameters, with the defaults used in the benchmark.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct GmdsParams {
     /// Points of Y matched: geodesic farthest-point samples (default 50, as in
     /// SHREC'10).

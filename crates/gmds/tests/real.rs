@@ -7,6 +7,7 @@
 use benchmark::EvalSamples;
 use gmds::{GmdsMatcher, GmdsParams};
 use mesh_core::Matcher;
+use std::sync::Arc;
 
 #[test]
 fn real_isometry_pairs_are_matched_within_twenty() {
@@ -14,7 +15,7 @@ fn real_isometry_pairs_are_matched_within_twenty() {
         return;
     };
     let m = GmdsMatcher::new(GmdsParams::default()).unwrap();
-    let methods: [&dyn Matcher; 1] = [&m];
+    let methods: [Arc<dyn Matcher>; 1] = [Arc::new(m)];
     let scores = benchmark::real::isometry_pairs(
         &data.join("shrec10"),
         &methods,

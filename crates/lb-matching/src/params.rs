@@ -3,7 +3,8 @@
 use mesh_core::{MatchError, MeshError};
 
 /// Parameters, with the defaults used in the benchmark.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct LbParams {
     /// Eigenfunctions in the descriptor, after the constant one (default 10).
     pub k: usize,

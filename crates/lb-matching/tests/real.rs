@@ -7,6 +7,7 @@
 use benchmark::EvalSamples;
 use lb_matching::{LbMatcher, LbParams};
 use mesh_core::Matcher;
+use std::sync::Arc;
 
 #[test]
 fn real_isometry_pairs_are_matched_within_the_papers_errors() {
@@ -15,7 +16,7 @@ fn real_isometry_pairs_are_matched_within_the_papers_errors() {
     };
     let lb1 = LbMatcher::lb1(LbParams::default()).unwrap();
     let lb2 = LbMatcher::lb2(LbParams::default()).unwrap();
-    let methods: [&dyn Matcher; 2] = [&lb1, &lb2];
+    let methods: [Arc<dyn Matcher>; 2] = [Arc::new(lb1), Arc::new(lb2)];
     let scores = benchmark::real::isometry_pairs(
         &data.join("shrec10"),
         &methods,

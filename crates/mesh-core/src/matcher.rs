@@ -123,6 +123,9 @@ pub struct Correspondence {
     pub density: Density,
     /// Method diagnostics, such as iterations or final energy.
     pub diagnostics: Vec<(String, f64)>,
+    /// Seconds the method reports for itself (an external program: its
+    /// process's wall time), recorded instead of the caller's clock.
+    pub reported_seconds: Option<f64>,
 }
 
 impl Correspondence {
@@ -142,6 +145,7 @@ impl Correspondence {
                 .collect(),
             density: Density::Dense,
             diagnostics: Vec::new(),
+            reported_seconds: None,
         }
     }
 
@@ -151,6 +155,7 @@ impl Correspondence {
             pairs,
             density: Density::Sparse,
             diagnostics: Vec::new(),
+            reported_seconds: None,
         }
     }
 
@@ -235,6 +240,15 @@ pub enum MatchError {
         /// What happened.
         reason: String,
     },
+    /// The method gave up, or was stopped, at its time limit.
+    #[error("no answer within {seconds:.1} s")]
+    TimedOut {
+        /// The limit.
+        seconds: f64,
+    },
+    /// An error of the method's own type (for example an external program's).
+    #[error(transparent)]
+    Method(Box<dyn std::error::Error + Send + Sync>),
 }
 
 type Slot = Arc<Mutex<Option<Arc<dyn Any + Send + Sync>>>>;

@@ -4,7 +4,8 @@ use mesh_core::{MatchError, MeshError};
 
 /// The distance between adjacent vertices that the Gaussian edge weights
 /// `w = exp(-d^2 / sigma^2)` are taken of.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum EdgeDistance {
     /// Shortest-path distance in edges: 1 for every edge, so with
     /// `sigma^2 = 1 / ln 2` every weight is exactly 0.5 (the default).
@@ -15,7 +16,8 @@ pub enum EdgeDistance {
 }
 
 /// Parameters, with the defaults used in the benchmark.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct SmParams {
     /// What the Gaussian weights measure (default [`EdgeDistance::Hops`]: the
     /// SHREC'10 isometry meshes stretch a tenth of their edges by more than

@@ -8,6 +8,7 @@
 use benchmark::EvalSamples;
 use mesh_core::Matcher;
 use spectral_matching::{EdgeDistance, SmParams, SpectralMatcher};
+use std::sync::Arc;
 
 #[test]
 fn real_isometry_pairs_are_matched() {
@@ -26,7 +27,10 @@ fn real_isometry_pairs_are_matched() {
         SpectralMatcher::sm1(length).unwrap(),
         SpectralMatcher::sm2(length).unwrap(),
     ];
-    let methods: Vec<&dyn Matcher> = matchers.iter().map(|m| m as &dyn Matcher).collect();
+    let methods: Vec<Arc<dyn Matcher>> = matchers
+        .into_iter()
+        .map(|m| Arc::new(m) as Arc<dyn Matcher>)
+        .collect();
     let scores = benchmark::real::isometry_pairs(
         &data.join("shrec10"),
         &methods,

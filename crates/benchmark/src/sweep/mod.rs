@@ -1,0 +1,387 @@
+//! The sweep executor: every selected pair of a dataset times every method,
+//! scored with the paper's measure, one [`Record`] per (method, pair) handed
+//! to a [`RecordStore`] (if any) and an [`Observer`] as soon as it is done.
+//! The runner's sweep, `runner score`, the real-data tests and the fm
+//! variants tool all go through [`Sweep::run`].
+//!
+//! Work is scheduled by null shape: each null is loaded, prepared by every
+//! method (eigenvectors, factorizations) and given one field cache, its pairs
+//! run [`Settings::pairs_at_once`] at a time (each method parallel inside),
+//! and it is dropped before the next null, so memory holds one null's
+//! precomputation at a time. A method that fails, panics or overruns its
+//! time-out on a pair is recorded with its message and the sweep goes on;
+//! with [`Settings::resume`] the runs already in the store are skipped, so an
+//! interrupted sweep loses nothing written and ends with the same tables.
+
+mod isolate;
+mod store;
+
+pub use isolate::{METHOD_THREAD, Outcome, quiet_method_panics, run_isolated};
+pub use store::{Counts, Plan, RecordStore};
+
+use crate::error::{BenchError, Result};
+use crate::fields::{DEFAULT_BUDGET, FieldCache};
+use crate::measure::{EvalSamples, Evaluator};
+use crate::tables::{Record, Status};
+use dataset::{Dataset, PairKey};
+use mesh_core::{Correspondence, Matcher, Shape};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+/// A method as a sweep knows it: the name its records and tables carry
+/// (a variant's own, which may differ from the matcher's), the matcher, and
+/// the time it may take on one pair.
+#[derive(Clone)]
+pub struct Method {
+    /// Name in records and tables.
+    pub name: String,
+    /// The matcher.
+    pub matcher: Arc<dyn Matcher>,
+    /// Time-out of one pair (`None`: no limit).
+    pub timeout: Option<Duration>,
+}
+
+impl Method {
+    /// `matcher` under its own name, without a time-out.
+    pub fn new(matcher: Arc<dyn Matcher>) -> Self {
+        Self {
+            name: matcher.name().to_string(),
+            matcher,
+            timeout: None,
+        }
+    }
+}
+
+impl std::fmt::Debug for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Method")
+            .field("name", &self.name)
+            .field("timeout", &self.timeout)
+            .finish()
+    }
+}
+
+/// How a sweep runs and scores.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Vertices of `Y` a dense map is scored on (default 512).
+    pub eval_samples: EvalSamples,
+    /// Geodesic engine of the measure (default fast marching).
+    pub geodesics: geodesics::Method,
+    /// Memory budget of one null's field cache, in bytes.
+    pub field_budget: usize,
+    /// Pairs of a null run at once, each in a thread of its own (default 2;
+    /// one pair at a time leaves a third of two cores idle).
+    pub pairs_at_once: usize,
+    /// Skip the runs already recorded in the store.
+    pub resume: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            eval_samples: EvalSamples::default(),
+            geodesics: geodesics::Method::Fmm,
+            field_budget: DEFAULT_BUDGET,
+            pairs_at_once: 2,
+            resume: false,
+        }
+    }
+}
+
+/// What a sweep tells as it goes (a progress bar, a log); every method has a
+/// default that does nothing. Called from the sweep's worker threads.
+pub trait Observer: Sync {
+    /// The number of runs the sweep covers, before it starts.
+    fn planned(&self, runs: usize) {
+        let _ = runs;
+    }
+    /// Runs skipped because they are recorded already.
+    fn skipped(&self, runs: usize) {
+        let _ = runs;
+    }
+    /// A null's preparation begins.
+    fn preparing(&self, shape: u16) {
+        let _ = shape;
+    }
+    /// A method starts on a pair.
+    fn running(&self, method: &str, pair: &PairKey) {
+        let _ = (method, pair);
+    }
+    /// A run ended and was recorded.
+    fn recorded(&self, record: &Record) {
+        let _ = record;
+    }
+}
+
+/// An observer that says nothing.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Silent;
+
+impl Observer for Silent {}
+
+/// Which runs to leave out: `skip(method index, pair)`.
+type SkipRule<'a> = Box<dyn Fn(usize, &PairKey) -> bool + Sync + 'a>;
+
+/// One sweep over `pairs` x `methods` of a dataset.
+pub struct Sweep<'a> {
+    data: &'a Dataset,
+    methods: &'a [Method],
+    pairs: Vec<PairKey>,
+    settings: Settings,
+    store: Option<&'a RecordStore>,
+    skip: Option<SkipRule<'a>>,
+}
+
+impl<'a> Sweep<'a> {
+    /// Every method on every pair (in the order given; pairs of one null
+    /// together), scored with the default [`Settings`], kept in memory only.
+    pub fn new(data: &'a Dataset, methods: &'a [Method], pairs: Vec<PairKey>) -> Self {
+        Self {
+            data,
+            methods,
+            pairs,
+            settings: Settings::default(),
+            store: None,
+            skip: None,
+        }
+    }
+
+    /// Run with `settings`.
+    pub fn settings(mut self, settings: Settings) -> Self {
+        self.settings = settings;
+        self
+    }
+
+    /// Write each record into `store` (and, with `resume`, skip what it holds).
+    pub fn store(mut self, store: &'a RecordStore) -> Self {
+        self.store = Some(store);
+        self
+    }
+
+    /// Leave out the runs `(method index, pair)` for which `skip` is true.
+    pub fn skip(mut self, skip: impl Fn(usize, &PairKey) -> bool + Sync + 'a) -> Self {
+        self.skip = Some(Box::new(skip));
+        self
+    }
+
+    /// Whether `(method i, pair)` is still to run.
+    fn wanted(&self, i: usize, key: &PairKey) -> bool {
+        if self.skip.as_ref().is_some_and(|s| s(i, key)) {
+            return false;
+        }
+        !(self.settings.resume
+            && self
+                .store
+                .is_some_and(|s| s.read(&self.methods[i].name, &key.stem()).is_some()))
+    }
+
+    /// Run the sweep; returns the records of the runs it made (not those it
+    /// skipped), in no particular order. Errors are the store's only: a
+    /// method's or a null's failure is a record.
+    pub fn run(&self, observer: &dyn Observer) -> Result<Vec<Record>> {
+        quiet_method_panics();
+        let made = Mutex::new(Vec::new());
+        let emit = |record: Record| -> Result<()> {
+            if let Some(store) = self.store {
+                store.write(&record)?;
+            }
+            observer.recorded(&record);
+            made.lock().unwrap_or_else(|p| p.into_inner()).push(record);
+            Ok(())
+        };
+        let runs = self.pairs.len() * self.methods.len();
+        observer.planned(runs);
+        let mut shapes: Vec<u16> = self.pairs.iter().map(|k| k.shape).collect();
+        shapes.dedup();
+        for shape in shapes {
+            let todo: Vec<(PairKey, Vec<usize>)> = self
+                .pairs
+                .iter()
+                .filter(|k| k.shape == shape)
+                .map(|k| {
+                    let left = (0..self.methods.len())
+                        .filter(|&i| self.wanted(i, k))
+                        .collect();
+                    (*k, left)
+                })
+                .collect();
+            let skipped = todo.iter().map(|(_, l)| self.methods.len() - l.len()).sum();
+            observer.skipped(skipped);
+            if todo.iter().all(|(_, l)| l.is_empty()) {
+                continue;
+            }
+            observer.preparing(shape);
+            let (null, evaluator) = match self.prepare_null(shape) {
+                Ok(v) => v,
+                Err(e) => {
+                    // Every run of this null fails with the reason; the sweep
+                    // goes on.
+                    let msg = format!("null shape {shape:04}: {e}");
+                    for (key, left) in &todo {
+                        for &i in left {
+                            emit(self.record(i, key, Status::Failed, Some(msg.clone())))?;
+                        }
+                    }
+                    continue;
+                }
+            };
+            let work: Vec<&(PairKey, Vec<usize>)> =
+                todo.iter().filter(|(_, left)| !left.is_empty()).collect();
+            self.run_pairs(&work, &null, &evaluator, observer, &emit)?;
+        }
+        Ok(made.into_inner().unwrap_or_else(|p| p.into_inner()))
+    }
+
+    /// The null, prepared by every method, and its evaluator.
+    fn prepare_null(&self, shape: u16) -> Result<(Arc<Shape>, Evaluator)> {
+        let null_mesh = self.data.null_mesh(shape)?;
+        let sym = self.data.symmetry(shape)?;
+        let null = Arc::new(Shape::new(format!("{shape:04}.null.0"), null_mesh.clone()));
+        // A failed or panicking preparation fails again on each pair, where
+        // it is recorded; it does not stop the sweep.
+        for m in self.methods {
+            let _ =
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| m.matcher.prepare(&null)));
+        }
+        let fields = FieldCache::new(
+            &null_mesh,
+            self.settings.geodesics,
+            self.settings.field_budget,
+        )?;
+        Ok((null, Evaluator::new(null_mesh, sym, fields)?))
+    }
+
+    /// Up to `pairs_at_once` pairs at a time, each in a scoped thread of its
+    /// own (not a pool worker: a method runs in a thread of its own and uses
+    /// the rayon pool inside, which a pool worker waiting for it would
+    /// deadlock). The first error stops the others taking new pairs.
+    fn run_pairs(
+        &self,
+        work: &[&(PairKey, Vec<usize>)],
+        null: &Arc<Shape>,
+        evaluator: &Evaluator,
+        observer: &dyn Observer,
+        emit: &(dyn Fn(Record) -> Result<()> + Sync),
+    ) -> Result<()> {
+        let next = AtomicUsize::new(0);
+        let stop = AtomicBool::new(false);
+        let workers = self.settings.pairs_at_once.clamp(1, work.len().max(1));
+        let results: Vec<Result<()>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..workers)
+                .map(|_| {
+                    scope.spawn(|| -> Result<()> {
+                        while !stop.load(Ordering::Relaxed) {
+                            let Some((key, left)) = work.get(next.fetch_add(1, Ordering::Relaxed))
+                            else {
+                                break;
+                            };
+                            if let Err(e) =
+                                self.run_pair(key, left, null, evaluator, observer, emit)
+                            {
+                                stop.store(true, Ordering::Relaxed);
+                                return Err(e);
+                            }
+                        }
+                        Ok(())
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join().unwrap_or_else(|_| {
+                        Err(BenchError::Invalid("a sweep worker panicked".into()))
+                    })
+                })
+                .collect()
+        });
+        results.into_iter().collect()
+    }
+
+    /// A record of method `i` on `key` without a score.
+    fn record(&self, i: usize, key: &PairKey, status: Status, message: Option<String>) -> Record {
+        Record {
+            method: self.methods[i].name.clone(),
+            pair: key.stem(),
+            status,
+            message,
+            score: None,
+            seconds: 0.0,
+            diagnostics: vec![],
+        }
+    }
+
+    /// Run the methods `left` on the pair `key`, score them together (shared
+    /// fields) and emit their records.
+    fn run_pair(
+        &self,
+        key: &PairKey,
+        left: &[usize],
+        null: &Arc<Shape>,
+        evaluator: &Evaluator,
+        observer: &dyn Observer,
+        emit: &(dyn Fn(Record) -> Result<()> + Sync),
+    ) -> Result<()> {
+        let pair = match self.data.load(key) {
+            Ok(p) => p,
+            Err(e) => {
+                for &i in left {
+                    emit(self.record(i, key, Status::Failed, Some(e.to_string())))?;
+                }
+                return Ok(());
+            }
+        };
+        let target = Arc::new(Shape::new(key.stem(), pair.mesh.clone()));
+        let mut outcomes = Vec::new();
+        for &i in left {
+            let m = &self.methods[i];
+            observer.running(&m.name, key);
+            let (r, secs) =
+                run_isolated(m.matcher.clone(), null.clone(), target.clone(), m.timeout);
+            outcomes.push((i, r, secs));
+        }
+        let ok: Vec<&Correspondence> = outcomes
+            .iter()
+            .filter_map(|(_, r, _)| r.as_ref().ok())
+            .collect();
+        // An evaluation that cannot run at all fails each method's run.
+        let (mut scores, eval_error) =
+            match Evaluator::sample(&pair.mesh, self.settings.eval_samples)
+                .and_then(|sample| evaluator.score_all(&pair.mesh, &pair.labels, &ok, &sample))
+            {
+                Ok(v) => (v.into_iter(), None),
+                Err(e) => (Vec::new().into_iter(), Some(e.to_string())),
+            };
+        for (i, r, secs) in outcomes {
+            let mut rec = self.record(i, key, Status::Failed, None);
+            rec.seconds = secs;
+            match r {
+                Ok(c) => match scores.next() {
+                    Some(Ok(s)) => {
+                        rec.status = Status::Ok;
+                        rec.score = Some(s);
+                        rec.diagnostics = c.diagnostics;
+                    }
+                    Some(Err(e)) => {
+                        rec.message = Some(format!("evaluation: {e}"));
+                        rec.diagnostics = c.diagnostics;
+                    }
+                    None => {
+                        rec.message = Some(format!(
+                            "evaluation: {}",
+                            eval_error.as_deref().unwrap_or("not evaluated")
+                        ));
+                    }
+                },
+                Err((status, msg)) => {
+                    rec.status = status;
+                    rec.message = Some(msg);
+                }
+            }
+            emit(rec)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,163 @@
+//! A sweep's output directory: `sweep.json` (the plan), one record per
+//! (method, pair) under `records/METHOD/PAIR.json`, and Tables 1-6 in four
+//! formats. Every file is replaced atomically, so an interrupted sweep leaves
+//! whole records only.
+
+use crate::error::{BenchError, Result};
+use crate::tables::{Record, Status, Tables};
+use dataset::PairKey;
+use mesh_core::MeshError;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// What a sweep set out to do, stored in `sweep.json` so that the tables can
+/// be rebuilt from the records alone.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// The dataset directory.
+    pub data: String,
+    /// Methods, in table order.
+    pub methods: Vec<String>,
+    /// Pairs, `NNNN.class.k`.
+    pub pairs: Vec<String>,
+}
+
+/// Records counted by how they ended; `missing` are the plan's runs with no
+/// record.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Counts {
+    /// Scored.
+    pub ok: usize,
+    /// Failed.
+    pub failed: usize,
+    /// Timed out.
+    pub timed_out: usize,
+    /// Not recorded.
+    pub missing: usize,
+}
+
+/// The output directory of a sweep.
+#[derive(Clone, Debug)]
+pub struct RecordStore {
+    dir: PathBuf,
+}
+
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> BenchError + '_ {
+    move |source| {
+        BenchError::Mesh(MeshError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+}
+
+impl RecordStore {
+    /// Use `dir` (created if absent).
+    pub fn create(dir: impl Into<PathBuf>) -> Result<Self> {
+        let dir = dir.into();
+        std::fs::create_dir_all(&dir).map_err(io_error(&dir))?;
+        Ok(Self { dir })
+    }
+
+    /// Read an existing directory (nothing is created).
+    pub fn open(dir: impl Into<PathBuf>) -> Self {
+        Self { dir: dir.into() }
+    }
+
+    /// The directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Where the record of `(method, pair)` lives.
+    pub fn record_path(&self, method: &str, pair: &str) -> PathBuf {
+        self.dir
+            .join("records")
+            .join(method)
+            .join(format!("{pair}.json"))
+    }
+
+    /// The record of `(method, pair)`, if one is stored and readable.
+    pub fn read(&self, method: &str, pair: &str) -> Option<Record> {
+        let text = std::fs::read_to_string(self.record_path(method, pair)).ok()?;
+        serde_json::from_str(&text).ok()
+    }
+
+    /// Store `record`, replacing any earlier one.
+    pub fn write(&self, record: &Record) -> Result<()> {
+        write_json(&self.record_path(&record.method, &record.pair), record)
+    }
+
+    /// Store the plan.
+    pub fn write_plan(&self, plan: &Plan) -> Result<()> {
+        write_json(&self.dir.join("sweep.json"), plan)
+    }
+
+    /// The stored plan.
+    pub fn read_plan(&self) -> Result<Plan> {
+        let path = self.dir.join("sweep.json");
+        let text = std::fs::read_to_string(&path).map_err(io_error(&path))?;
+        serde_json::from_str(&text).map_err(|e| BenchError::Parse {
+            path,
+            line: e.line(),
+            reason: e.to_string(),
+        })
+    }
+
+    /// Rebuild the tables of `plan` from the stored records, write them in
+    /// every format, and count the records.
+    pub fn write_tables(&self, plan: &Plan) -> Result<(Tables, Counts)> {
+        let mut records = Vec::new();
+        let mut counts = Counts::default();
+        for m in &plan.methods {
+            for p in &plan.pairs {
+                match self.read(m, p) {
+                    Some(r) => {
+                        match r.status {
+                            Status::Ok => counts.ok += 1,
+                            Status::Failed => counts.failed += 1,
+                            Status::Timeout => counts.timed_out += 1,
+                        }
+                        records.push(r);
+                    }
+                    None => counts.missing += 1,
+                }
+            }
+        }
+        let expected: Vec<PairKey> = plan.pairs.iter().filter_map(|p| p.parse().ok()).collect();
+        let tables = Tables::new(&records, &plan.methods, &expected);
+        let json = serde_json::to_string_pretty(&tables)
+            .map_err(|e| BenchError::Invalid(format!("tables cannot be written as JSON: {e}")))?;
+        for (name, text) in [
+            ("tables.md", tables.to_markdown()),
+            ("tables.csv", tables.to_csv()),
+            ("tables.tex", tables.to_latex()),
+            ("tables.json", json + "\n"),
+        ] {
+            mesh_core::io::write_atomically(&self.dir.join(name), |w| {
+                use std::io::Write;
+                w.write_all(text.as_bytes())
+            })?;
+        }
+        Ok((tables, counts))
+    }
+}
+
+/// Write `value` as pretty JSON to `path` (atomically, directories created).
+fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+    }
+    let text = serde_json::to_string_pretty(value).map_err(|e| {
+        BenchError::Invalid(format!(
+            "{}: cannot be written as JSON: {e}",
+            path.display()
+        ))
+    })?;
+    mesh_core::io::write_atomically(path, |w| {
+        use std::io::Write;
+        w.write_all(text.as_bytes())?;
+        w.write_all(b"\n")
+    })?;
+    Ok(())
+}
