@@ -439,20 +439,20 @@ mod tests {
 
     #[test]
     fn external_methods_are_checked_before_any_run() {
-        let text = "[[method]]\nname = \"ext\"\ncommand = [\"prog\", \"{null}\", \"{target}\", \"{out}\"]\ndensity = \"dense\"\ntimeout = 3\n";
+        let text = "[[method]]\nname = \"ext\"\ncommand = [\"sh\", \"{null}\", \"{target}\", \"{out}\"]\ndensity = \"dense\"\ntimeout = 3\n";
         let m = build(text, "ext").unwrap();
         assert_eq!(m.timeout, Some(Duration::from_secs(3) + EXTERNAL_GRACE));
         for (text, what) in [
             (
-                "[[method]]\nname = \"e\"\ncommand = [\"p\", \"{null}\", \"{target}\", \"{out}\"]\ndensity = \"dense\"\nformt = \"off\"\n",
+                "[[method]]\nname = \"e\"\ncommand = [\"sh\", \"{null}\", \"{target}\", \"{out}\"]\ndensity = \"dense\"\nformt = \"off\"\n",
                 "unknown field `formt`",
             ),
             (
-                "[[method]]\nname = \"e\"\ncommand = [\"p\", \"{null}\", \"{target}\", \"{out}\"]\ndensity = \"thick\"\n",
+                "[[method]]\nname = \"e\"\ncommand = [\"sh\", \"{null}\", \"{target}\", \"{out}\"]\ndensity = \"thick\"\n",
                 "unknown variant `thick`",
             ),
             (
-                "[[method]]\nname = \"e\"\ncommand = [\"p\", \"{null}\", \"{target}\", \"{out}\"]\n",
+                "[[method]]\nname = \"e\"\ncommand = [\"sh\", \"{null}\", \"{target}\", \"{out}\"]\n",
                 "missing field `density`",
             ),
             (

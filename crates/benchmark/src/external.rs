@@ -246,11 +246,43 @@ impl ExternalMatcher {
                 ));
             }
         }
-        Ok(Self {
+        let matcher = Self {
             name: name.to_string(),
             spec,
             vars,
-        })
+        };
+        let program = matcher.expand(&matcher.spec.command[0], &[]);
+        if !matcher.program_exists(&program) {
+            return Err(spec_err(
+                "command",
+                format!("no program `{program}` (a path, or a name on PATH)"),
+            ));
+        }
+        Ok(matcher)
+    }
+
+    /// Whether `program` names an executable file: a path (relative to the
+    /// working directory it will run in) or a name found on its `PATH`.
+    fn program_exists(&self, program: &str) -> bool {
+        use std::os::unix::fs::PermissionsExt;
+        let executable = |p: &Path| {
+            std::fs::metadata(p).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+        };
+        if program.contains('/') {
+            let path = Path::new(program);
+            return match &self.spec.workdir {
+                Some(w) if path.is_relative() => executable(&w.join(path)),
+                _ => executable(path),
+            };
+        }
+        let search = self
+            .spec
+            .env
+            .get("PATH")
+            .cloned()
+            .or_else(|| std::env::var("PATH").ok())
+            .unwrap_or_default();
+        std::env::split_paths(&search).any(|dir| executable(&dir.join(program)))
     }
 
     /// The description.
@@ -499,16 +531,15 @@ mod tests {
     fn placeholders_are_found_and_checked() {
         assert_eq!(placeholders("a{null}b{out}"), vec!["null", "out"]);
         assert!(placeholders("{unclosed").is_empty());
-        let cache = Path::new("/c");
         let ok = ExternalMatcher::new(
             "m",
-            spec(&["{cache}/py", "{null}", "{target}", "{out}"]),
-            &[("cache", cache)],
+            spec(&["{cache}/sh", "{null}", "{target}", "{out}"]),
+            &[("cache", Path::new("/bin"))],
         )
         .unwrap();
         assert_eq!(
             ok.expand("{cache}/x {out}", &[("out", "o".into())]),
-            "/c/x o"
+            "/bin/x o"
         );
         for (command, what) in [
             (vec![], "no program"),
@@ -517,13 +548,21 @@ mod tests {
                 vec!["p", "{null}", "{target}", "{out}", "{pair}"],
                 "`{pair}`",
             ),
+            (
+                vec!["no-such-program-here", "{null}", "{target}", "{out}"],
+                "no program `no-such-program-here`",
+            ),
+            (
+                vec!["/no/such/sh", "{null}", "{target}", "{out}"],
+                "no program `/no/such/sh`",
+            ),
         ] {
             let e = ExternalMatcher::new("m", spec(&command), &[])
                 .unwrap_err()
                 .to_string();
             assert!(e.contains("`command`") && e.contains(what), "{e}");
         }
-        let mut s = spec(&["p", "{null}", "{target}", "{out}"]);
+        let mut s = spec(&["sh", "{null}", "{target}", "{out}"]);
         s.timeout = Some(0.0);
         let e = ExternalMatcher::new("m", s, &[]).unwrap_err().to_string();
         assert!(e.contains("`timeout`"), "{e}");
