@@ -22,9 +22,10 @@ pub struct EvaluateArgs {
     /// docs/protocol.md.
     #[arg(long)]
     map: PathBuf,
-    /// Vertices a dense map is evaluated on: a count (farthest-point sample) or
-    /// `all`.
-    #[arg(long, default_value = "512")]
+    /// Vertices of a dense map evaluated: `all` (every vertex, exactly;
+    /// past the work budget a random sample with its standard error) or a
+    /// count (a farthest-point sample).
+    #[arg(long, default_value = "all")]
     eval_samples: EvalSamples,
     /// Geodesic engine of the evaluation: fmm, heat or dijkstra.
     #[arg(long, default_value = "fmm")]
@@ -53,9 +54,12 @@ pub fn run(a: &EvaluateArgs) -> Result<serde_json::Value> {
     let start = Instant::now();
     let fields = FieldCache::new(&null, a.geodesics, benchmark::fields::DEFAULT_BUDGET)?;
     let e = Evaluator::new(null, sym, fields)?;
-    let sample = Evaluator::sample(&pair.mesh, a.eval_samples)?;
     let score = e
-        .score(&pair.mesh, &pair.labels, &c, &sample)
+        .score_pair(&pair.mesh, &pair.labels, &[&c], a.eval_samples)
+        .and_then(|mut s| {
+            s.pop()
+                .unwrap_or_else(|| Err(benchmark::BenchError::Invalid("nothing scored".into())))
+        })
         .with_context(|| a.map.display().to_string())?;
     let record = Record {
         method: a.method.clone(),

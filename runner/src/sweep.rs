@@ -62,8 +62,10 @@ pub struct SweepArgs {
     /// Seed of the default dataset.
     #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
-    /// Vertices of a dense map evaluated: a count or `all`.
-    #[arg(long, default_value = "512")]
+    /// Vertices of a dense map evaluated: `all` (every vertex, exactly;
+    /// past the work budget a random sample with its standard error) or a
+    /// count (a farthest-point sample).
+    #[arg(long, default_value = "all")]
     pub eval_samples: EvalSamples,
     /// Geodesic engine of the evaluation: fmm, heat or dijkstra.
     #[arg(long, default_value = "fmm")]
@@ -216,8 +218,12 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
     if !a.quiet {
         println!("{}", tables.to_markdown());
     }
+    let estimated = match tables.estimated_pairs() {
+        0 => String::new(),
+        n => format!(" ({n} scored by a sample estimate, `~` in the tables)"),
+    };
     println!(
-        "{} pairs x {} methods: {} scored, {} failed, {} timed out in {:.1} s; tables in {} (peak memory {})",
+        "{} pairs x {} methods: {} scored, {} failed, {} timed out{estimated} in {:.1} s; tables in {} (peak memory {})",
         plan.pairs.len(),
         plan.methods.len(),
         counts.ok,
@@ -270,8 +276,10 @@ pub struct ScoreArgs {
     /// per line): dense, dense0, sparse or surface.
     #[arg(long)]
     map_format: Option<MapFormat>,
-    /// Vertices of a dense map evaluated: a count or `all`.
-    #[arg(long, default_value = "512")]
+    /// Vertices of a dense map evaluated: `all` (every vertex, exactly;
+    /// past the work budget a random sample with its standard error) or a
+    /// count (a farthest-point sample).
+    #[arg(long, default_value = "all")]
     eval_samples: EvalSamples,
     /// Geodesic engine of the evaluation: fmm, heat or dijkstra.
     #[arg(long, default_value = "fmm")]

@@ -56,6 +56,11 @@ impl FieldCache {
         self.computed.lock().map(|c| *c).unwrap_or(0)
     }
 
+    /// The geodesic engine the fields come from.
+    pub fn engine(&self) -> &Engine {
+        &self.engine
+    }
+
     /// Number of vertices of the null.
     pub fn n_vertices(&self) -> usize {
         self.n

@@ -11,11 +11,15 @@
 //! in `docs/protocol.md`.
 //!
 //! Cost: one geodesic field on the null per evaluated ground-truth vertex
-//! (fast marching by default, `O(V log V)` each), cached; a dense map is read at
-//! `S` samples (512 by default), so `S` fields per pair, fewer when methods or
-//! pairs share ground-truth vertices.
+//! (fast marching by default, `O(V log V)` for a whole field). A dense map is
+//! read at every vertex ([`exact`]): one field per ground-truth vertex, each
+//! stopped where it has reached the points it reads, so a good map's fields
+//! are small and a bad map's are bounded by a work budget. Sparse maps and
+//! `S`-sample estimates read fields through the cache, shared between methods
+//! and pairs.
 
 pub mod error;
+pub mod exact;
 pub mod external;
 pub mod fields;
 pub mod mapfile;
@@ -28,5 +32,5 @@ pub mod timing;
 
 pub use error::{BenchError, Result};
 pub use fields::FieldCache;
-pub use measure::{EvalSamples, Evaluator, Score};
+pub use measure::{EvalSamples, Evaluation, Evaluator, Score};
 pub use tables::{Record, Status, Tables};

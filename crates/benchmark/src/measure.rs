@@ -12,29 +12,27 @@
 //! field at `sym(x_k)`: `d_X(x_k, sym(g)) = d_X(sym(x_k), g)` because the
 //! symmetry is an isometry of `X` (exact for an exactly symmetric mesh), which
 //! halves the fields needed. A point `y_k` on a face takes the ground truth of
-//! its nearest vertex. A dense correspondence is evaluated on a farthest-point
-//! sample of `S` vertices of `Y` (Euclidean, from vertex 0: deterministic);
-//! a sparse one on all its pairs.
+//! its nearest vertex. [`Evaluator::score_pair`] reads a dense correspondence
+//! at every vertex of `Y` ([`crate::exact`]; a seeded random sample with its
+//! standard error past the work budget) or at a farthest-point sample of `S`
+//! vertices (Euclidean, from vertex 0: deterministic), a sparse one at all
+//! its pairs.
 
 use crate::error::{BenchError, Result};
+use crate::exact::{DEFAULT_WORK_BUDGET, ExactReadings, Second, Term, exact_readings};
 use crate::fields::FieldCache;
 use mesh_core::sampling::{Euclidean, farthest_point_sampling};
 use mesh_core::{Correspondence, Density, SurfacePoint, TriMesh};
 use serde::{Deserialize, Serialize};
 
 /// How many vertices of `Y` a dense correspondence is evaluated on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum EvalSamples {
     /// A farthest-point sample of this many vertices (all if `Y` has fewer).
     Count(usize),
-    /// Every vertex.
+    /// Every vertex (exactly, with [`Evaluator::score_pair`]; the default).
+    #[default]
     All,
-}
-
-impl Default for EvalSamples {
-    fn default() -> Self {
-        EvalSamples::Count(512)
-    }
 }
 
 impl std::str::FromStr for EvalSamples {
@@ -73,6 +71,43 @@ pub struct Score {
     /// `curve[i]`: fraction of pairs within `i / 100 * sqrt(area)` of their
     /// (direct or symmetric, as chosen) ground truth.
     pub curve: Vec<f64>,
+    /// How the points were chosen and read (absent in records made before
+    /// the exact measure: a sample of 512).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub evaluation: Option<Evaluation>,
+}
+
+/// How a score was obtained.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum Evaluation {
+    /// Every point: every vertex of `Y` for a dense map, every pair of a
+    /// sparse one.
+    Exact {
+        /// Whether the reading not chosen was stopped by the bound (its mean
+        /// is then a lower bound).
+        other_bounded: bool,
+        /// Fields computed for this correspondence alone (0 for sparse maps,
+        /// whose fields are shared through the cache).
+        fields: usize,
+        /// Vertices those fields reached.
+        work: u64,
+    },
+    /// A farthest-point sample of `samples` vertices (`--eval-samples S`).
+    Sampled {
+        /// Vertices read.
+        samples: usize,
+    },
+    /// The exact measure would have passed its budget: a uniform random
+    /// sample of `samples` vertices, and the standard error of `D`.
+    Estimated {
+        /// Vertices read.
+        samples: usize,
+        /// Standard error of `D` from the sample.
+        standard_error: f64,
+        /// Vertices reached by the exact measure's fields before it stopped.
+        work: u64,
+    },
 }
 
 /// Evaluation against one null shape.
@@ -82,7 +117,15 @@ pub struct Evaluator {
     sym: Vec<u32>,
     size: f64,
     fields: FieldCache,
+    work_budget: u64,
 }
+
+/// A score and the chosen reading's per-point errors.
+type ScoredPoints = (Score, Vec<f64>);
+
+/// Vertices of the sample a dense map over the exact measure's budget is
+/// estimated on.
+pub const FALLBACK_SAMPLES: usize = 512;
 
 /// The evaluated pairs of one correspondence: each pair's ground-truth vertex
 /// and the vertex weights of its point on `X`.
@@ -122,7 +165,15 @@ impl Evaluator {
             sym,
             size,
             fields,
+            work_budget: DEFAULT_WORK_BUDGET,
         })
+    }
+
+    /// Give the exact measure of one dense map at most `work` vertices
+    /// reached by its fields (default [`DEFAULT_WORK_BUDGET`]).
+    pub fn with_work_budget(mut self, work: u64) -> Self {
+        self.work_budget = work;
+        self
     }
 
     /// The null.
@@ -171,6 +222,136 @@ impl Evaluator {
         cs: &[&Correspondence],
         sample: &[u32],
     ) -> Result<Vec<Result<Score>>> {
+        Ok(self
+            .score_sampled(y, labels, cs, sample)?
+            .into_iter()
+            .map(|r| {
+                r.map(|(mut s, _)| {
+                    s.evaluation = None;
+                    s
+                })
+            })
+            .collect())
+    }
+
+    /// Score several correspondences of one pair as `how` says: with
+    /// [`EvalSamples::All`] (the default) every point exactly, dense maps by
+    /// the bounded fields of [`crate::exact`] and, past the work budget, by a
+    /// seeded random sample with its standard error; with a count, dense maps
+    /// on that many farthest-point samples. Sparse maps are read at every
+    /// pair either way. Each score says which in its `evaluation`.
+    pub fn score_pair(
+        &self,
+        y: &TriMesh,
+        labels: &[u32],
+        cs: &[&Correspondence],
+        how: EvalSamples,
+    ) -> Result<Vec<Result<Score>>> {
+        self.check_labels(y, labels)?;
+        let mut out: Vec<Option<Result<Score>>> = (0..cs.len()).map(|_| None).collect();
+        // Sparse maps, and dense ones under a sample count, share the cache.
+        let via_cache: Vec<usize> = (0..cs.len())
+            .filter(|&i| cs[i].density == Density::Sparse || how != EvalSamples::All)
+            .collect();
+        if !via_cache.is_empty() {
+            let sample = Evaluator::sample(y, how)?;
+            let group: Vec<&Correspondence> = via_cache.iter().map(|&i| cs[i]).collect();
+            for (&i, r) in via_cache
+                .iter()
+                .zip(self.score_sampled(y, labels, &group, &sample)?)
+            {
+                out[i] = Some(r.map(|(mut s, _)| {
+                    s.evaluation = Some(match cs[i].density {
+                        Density::Sparse => Evaluation::Exact {
+                            other_bounded: false,
+                            fields: 0,
+                            work: 0,
+                        },
+                        Density::Dense => Evaluation::Sampled { samples: s.m },
+                    });
+                    s
+                }));
+            }
+        }
+        for i in 0..cs.len() {
+            if out[i].is_none() {
+                out[i] = Some(self.score_exact(y, labels, cs[i]));
+            }
+        }
+        Ok(out.into_iter().flatten().collect())
+    }
+
+    /// One dense map, every vertex, or its fallback estimate.
+    fn score_exact(&self, y: &TriMesh, labels: &[u32], c: &Correspondence) -> Result<Score> {
+        c.validate(y, &self.x)
+            .map_err(|e| BenchError::Invalid(format!("invalid correspondence: {e}")))?;
+        let terms: Vec<Term> = c
+            .pairs
+            .iter()
+            .map(|(p, x)| (labels[p.nearest_vertex(y).idx()], weights(&self.x, x)))
+            .collect();
+        let engine = self.fields.engine();
+        match exact_readings(&self.x, &self.sym, engine, &terms, self.work_budget)? {
+            Ok(r) => Ok(self.exact_score(r)),
+            Err(over) => {
+                let sample = random_sample(y.n_vertices(), FALLBACK_SAMPLES, labels);
+                let (mut s, chosen) = self
+                    .score_sampled(y, labels, &[c], &sample)?
+                    .pop()
+                    .unwrap_or_else(|| Err(BenchError::Invalid("nothing to score".into())))?;
+                s.evaluation = Some(Evaluation::Estimated {
+                    samples: s.m,
+                    standard_error: standard_error(&chosen),
+                    work: over.work,
+                });
+                Ok(s)
+            }
+        }
+    }
+
+    fn exact_score(&self, r: ExactReadings) -> Score {
+        let m = r.first.errors.len();
+        let (chosen, first_chosen, other_sum, other_bounded) = match &r.second {
+            Second::Complete(second) if second.sum < r.first.sum => {
+                (&second.errors, false, r.first.sum, false)
+            }
+            Second::Complete(second) => (&r.first.errors, true, second.sum, false),
+            Second::Dismissed { bound } => (&r.first.errors, true, *bound, true),
+        };
+        let chosen_sum: f64 = chosen.iter().sum();
+        let (direct_sum, symmetric_sum) = if r.symmetric_first == first_chosen {
+            (other_sum, chosen_sum)
+        } else {
+            (chosen_sum, other_sum)
+        };
+        Score {
+            d: chosen_sum / m as f64,
+            d_normalized: chosen_sum / m as f64 / self.size,
+            direct_mean: direct_sum / m as f64,
+            symmetric_mean: symmetric_sum / m as f64,
+            symmetric: r.symmetric_first == first_chosen,
+            m,
+            curve: self.curve(chosen),
+            evaluation: Some(Evaluation::Exact {
+                other_bounded,
+                fields: r.fields,
+                work: r.work,
+            }),
+        }
+    }
+
+    /// The cumulative curve of per-point errors.
+    fn curve(&self, errors: &[f64]) -> Vec<f64> {
+        let m = errors.len().max(1) as f64;
+        (0..CURVE_STEPS)
+            .map(|i| {
+                let r = i as f64 / 100.0 * self.size;
+                errors.iter().filter(|&&e| e <= r).count() as f64 / m
+            })
+            .collect()
+    }
+
+    fn check_labels(&self, y: &TriMesh, labels: &[u32]) -> Result<()> {
         if labels.len() != y.n_vertices() {
             return Err(BenchError::Invalid(format!(
                 "{} labels for a shape of {} vertices",
@@ -184,6 +365,19 @@ impl Evaluator {
                 "label {bad} out of range ({n} null vertices)"
             )));
         }
+        Ok(())
+    }
+
+    /// Score on the cache's fields: dense maps at `sample`, sparse ones at
+    /// every pair; each score with the chosen reading's per-point errors.
+    fn score_sampled(
+        &self,
+        y: &TriMesh,
+        labels: &[u32],
+        cs: &[&Correspondence],
+        sample: &[u32],
+    ) -> Result<Vec<Result<ScoredPoints>>> {
+        self.check_labels(y, labels)?;
         // Per correspondence: its evaluated pairs as (ground truth, weights of
         // x_k), or why it cannot be scored.
         let plans: Vec<Result<Plan>> = cs
@@ -238,7 +432,7 @@ impl Evaluator {
         &self,
         plan: &[(u32, [(u32, f64); 3])],
         rows: &std::collections::HashMap<u32, &Vec<f32>>,
-    ) -> Result<Score> {
+    ) -> Result<(Score, Vec<f64>)> {
         let mut direct = Vec::with_capacity(plan.len());
         let mut symmetric = Vec::with_capacity(plan.len());
         for (g, w) in plan {
@@ -265,22 +459,47 @@ impl Evaluator {
         }
         let (sd, ss): (f64, f64) = (direct.iter().sum(), symmetric.iter().sum());
         let use_sym = ss < sd;
-        let chosen = if use_sym { &symmetric } else { &direct };
+        let chosen = if use_sym { symmetric } else { direct };
         let d = sd.min(ss) / m as f64;
-        let curve = (0..CURVE_STEPS)
-            .map(|i| {
-                let r = i as f64 / 100.0 * self.size;
-                chosen.iter().filter(|&&e| e <= r).count() as f64 / m as f64
-            })
-            .collect();
-        Ok(Score {
+        let score = Score {
             d,
             d_normalized: d / self.size,
             direct_mean: sd / m as f64,
             symmetric_mean: ss / m as f64,
             symmetric: use_sym,
             m,
-            curve,
-        })
+            curve: self.curve(&chosen),
+            evaluation: None,
+        };
+        Ok((score, chosen))
     }
+}
+
+/// The standard error of the mean of `e`.
+fn standard_error(e: &[f64]) -> f64 {
+    let n = e.len() as f64;
+    if n < 2.0 {
+        return f64::INFINITY;
+    }
+    let mean = e.iter().sum::<f64>() / n;
+    let var = e.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (var / n).sqrt()
+}
+
+/// `k` of the vertices `0..n`, uniformly at random without replacement,
+/// seeded by the pair's ground truth so that a pair always gets the same
+/// sample.
+fn random_sample(n: usize, k: usize, labels: &[u32]) -> Vec<u32> {
+    use rand::SeedableRng;
+    // FNV-1a of the labels: the same pair, the same seed.
+    let seed = labels.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &l| {
+        (h ^ u64::from(l)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut v: Vec<u32> = rand::seq::index::sample(&mut rng, n, k.min(n))
+        .into_iter()
+        .map(|i| i as u32)
+        .collect();
+    v.sort_unstable();
+    v
 }

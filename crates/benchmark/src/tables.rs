@@ -13,7 +13,7 @@
 //! with `*` and the counts are given under the table; a cell with none shows
 //! `-`. Missing pairs are never averaged as zero.
 
-use crate::measure::Score;
+use crate::measure::{Evaluation, Score};
 use dataset::{Class, PairKey};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -69,6 +69,10 @@ pub struct Cell {
     pub scored: usize,
     /// Pairs the cell covers.
     pub expected: usize,
+    /// Scored pairs whose `D` is a sample estimate (the exact measure's
+    /// budget was passed).
+    #[serde(default)]
+    pub estimated: usize,
 }
 
 impl Cell {
@@ -76,14 +80,16 @@ impl Cell {
         mean: None,
         scored: 0,
         expected: 0,
+        estimated: 0,
     };
 
     fn text(&self) -> String {
-        match self.mean {
-            None => "-".into(),
-            Some(m) if self.scored < self.expected => format!("{m:.2}*"),
-            Some(m) => format!("{m:.2}"),
-        }
+        let Some(m) = self.mean else {
+            return "-".into();
+        };
+        let missing = if self.scored < self.expected { "*" } else { "" };
+        let estimated = if self.estimated > 0 { "~" } else { "" };
+        format!("{m:.2}{missing}{estimated}")
     }
 }
 
@@ -123,10 +129,12 @@ impl Tables {
     /// Aggregate `records` for `methods` over the pairs `expected` (the pairs
     /// the sweep set out to run; records of other pairs are ignored).
     pub fn new(records: &[Record], methods: &[String], expected: &[PairKey]) -> Self {
-        let mut d: BTreeMap<(&str, PairKey), f64> = BTreeMap::new();
+        // (D, whether it is an estimate) per (method, pair).
+        let mut d: BTreeMap<(&str, PairKey), (f64, bool)> = BTreeMap::new();
         for r in records {
             if let (Status::Ok, Some(s), Some(k)) = (r.status, &r.score, r.key()) {
-                d.insert((r.method.as_str(), k), s.d);
+                let estimated = matches!(s.evaluation, Some(Evaluation::Estimated { .. }));
+                d.insert((r.method.as_str(), k), (s.d, estimated));
             }
         }
         let tables: Vec<MethodTable> = methods
@@ -140,15 +148,17 @@ impl Tables {
                             .iter()
                             .filter(|k| k.class == class && usize::from(k.strength) <= col + 1)
                             .collect();
-                        let vals: Vec<f64> = keys
+                        let found: Vec<(f64, bool)> = keys
                             .iter()
                             .filter_map(|k| d.get(&(m.as_str(), **k)).copied())
                             .collect();
+                        let vals: Vec<f64> = found.iter().map(|&(v, _)| v).collect();
                         *cell = Cell {
                             mean: (!vals.is_empty())
                                 .then(|| vals.iter().sum::<f64>() / vals.len() as f64),
                             scored: vals.len(),
                             expected: keys.len(),
+                            estimated: found.iter().filter(|&&(_, e)| e).count(),
                         };
                     }
                     cells.push(row);
@@ -166,6 +176,7 @@ impl Tables {
                         } else {
                             0
                         },
+                        estimated: cells.iter().map(|r| r[col].estimated).sum(),
                     };
                 }
                 cells.push(avg);
@@ -218,6 +229,32 @@ impl Tables {
         notes
     }
 
+    /// Cells (at strength <=5, class rows) with estimated pairs.
+    fn estimates(&self) -> Vec<String> {
+        let titles = row_titles();
+        let mut notes = Vec::new();
+        for t in &self.methods {
+            for (r, row) in t.cells.iter().enumerate().take(Class::ALL.len()) {
+                let c = row[4];
+                if c.estimated > 0 {
+                    notes.push(format!(
+                        "{}, {}: {} of {} pairs estimated",
+                        t.method, titles[r], c.estimated, c.scored
+                    ));
+                }
+            }
+        }
+        notes
+    }
+
+    /// Scored pairs whose `D` is an estimate, over every method.
+    pub fn estimated_pairs(&self) -> usize {
+        self.methods
+            .iter()
+            .map(|t| t.cells[Class::ALL.len()][4].estimated)
+            .sum()
+    }
+
     /// Markdown: Tables 1-5, then Table 6.
     pub fn to_markdown(&self) -> String {
         let titles = row_titles();
@@ -253,28 +290,40 @@ impl Tables {
                 let _ = writeln!(s, "- {n}");
             }
         }
+        let estimates = self.estimates();
+        if !estimates.is_empty() {
+            let _ = writeln!(
+                s,
+                "\n`~`: D estimated on a random sample of some pairs, whose exact measure would have passed its budget (at strength <=5; each record has its standard error):\n"
+            );
+            for n in estimates {
+                let _ = writeln!(s, "- {n}");
+            }
+        }
         s
     }
 
-    /// CSV: one line per cell (`table,method,row,column,mean,scored,expected`),
-    /// then the winners (`6,winners,row,column,methods,,`).
+    /// CSV: one line per cell
+    /// (`table,method,row,column,mean,scored,expected,estimated`), then the
+    /// winners (`6,winners,row,column,methods,,,`).
     pub fn to_csv(&self) -> String {
         let titles = row_titles();
-        let mut s = String::from("table,method,row,column,mean,scored,expected\n");
+        let mut s = String::from("table,method,row,column,mean,scored,expected,estimated\n");
         for (i, t) in self.methods.iter().enumerate() {
             for (r, row) in t.cells.iter().enumerate() {
                 for (c, cell) in row.iter().enumerate() {
                     let mean = cell.mean.map(|m| format!("{m:.6}")).unwrap_or_default();
                     let _ = writeln!(
                         s,
-                        "{},{},{},{},{},{},{}",
+                        "{},{},{},{},{},{},{},{}",
                         i + 1,
                         t.method,
                         titles[r],
                         COLUMNS[c],
                         mean,
                         cell.scored,
-                        cell.expected
+                        cell.expected,
+                        cell.estimated
                     );
                 }
             }
@@ -283,7 +332,7 @@ impl Tables {
             for (c, col) in WINNER_COLUMNS.iter().enumerate() {
                 let _ = writeln!(
                     s,
-                    "{},winners,{},{},\"{}\",,",
+                    "{},winners,{},{},\"{}\",,,",
                     self.methods.len() + 1,
                     titles[r],
                     COLUMNS[*col],

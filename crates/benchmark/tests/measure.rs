@@ -181,6 +181,7 @@ fn rec(method: &str, pair: &str, d: Option<f64>) -> Record {
             symmetric: false,
             m: 10,
             curve: vec![],
+            evaluation: None,
         }),
         seconds: 0.1,
         diagnostics: vec![],
@@ -279,4 +280,27 @@ fn table_six_lists_ties_at_two_decimals() {
     );
     // A row with no values has no winner.
     assert_eq!(t.winners[0][0], "-");
+}
+
+#[test]
+fn estimated_pairs_are_marked_and_counted() {
+    let methods = vec!["a".to_string()];
+    let expected = keys(&[1, 2], &[Class::Isometry]);
+    let mut records: Vec<Record> = expected
+        .iter()
+        .map(|k| rec("a", &k.stem(), Some(1.0)))
+        .collect();
+    if let Some(s) = records[0].score.as_mut() {
+        s.evaluation = Some(benchmark::Evaluation::Estimated {
+            samples: 512,
+            standard_error: 0.1,
+            work: 1,
+        });
+    }
+    let t = Tables::new(&records, &methods, &expected);
+    assert_eq!(t.estimated_pairs(), 1);
+    let md = t.to_markdown();
+    assert!(md.contains("| Isometry | 1.00~ |"), "{md}");
+    assert!(md.contains("a, Isometry: 1 of 10 pairs estimated"), "{md}");
+    assert!(t.to_csv().contains("1,a,Isometry,1,1.000000,2,2,1\n"));
 }

@@ -65,7 +65,7 @@ impl std::fmt::Debug for Method {
 /// How a sweep runs and scores.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {
-    /// Vertices of `Y` a dense map is scored on (default 512).
+    /// Vertices of `Y` a dense map is scored on (default all, exactly).
     pub eval_samples: EvalSamples,
     /// Geodesic engine of the measure (default fast marching).
     pub geodesics: geodesics::Method,
@@ -348,9 +348,7 @@ impl<'a> Sweep<'a> {
             .collect();
         // An evaluation that cannot run at all fails each method's run.
         let (mut scores, eval_error) =
-            match Evaluator::sample(&pair.mesh, self.settings.eval_samples)
-                .and_then(|sample| evaluator.score_all(&pair.mesh, &pair.labels, &ok, &sample))
-            {
+            match evaluator.score_pair(&pair.mesh, &pair.labels, &ok, self.settings.eval_samples) {
                 Ok(v) => (v.into_iter(), None),
                 Err(e) => (Vec::new().into_iter(), Some(e.to_string())),
             };
