@@ -103,11 +103,16 @@ enum Command {
     /// Score a directory of maps computed elsewhere (`PAIR.map`) against a
     /// dataset: the same records and Tables 1-6 as a sweep.
     Score(sweep::ScoreArgs),
-    /// Rebuild Tables 1-6 from the records of a sweep.
+    /// Rebuild Tables 1-6 from the records of a sweep (and write them, in
+    /// D); print them in the reading `--measure`.
     Tables {
         /// The sweep's output directory.
         #[arg(long, default_value = "results")]
         results: PathBuf,
+        /// The reading printed: d (the paper's, the default), d_sqrt_area,
+        /// d_diameter or auc (area under the cumulative curve up to 0.25).
+        #[arg(long, default_value = "d")]
+        measure: benchmark::tables::Measure,
     },
 }
 
@@ -271,7 +276,7 @@ fn main() -> ExitCode {
         Command::Evaluate(args) => evaluate::run(args).map(Some),
         Command::Match(args) => methods::run(args),
         Command::Score(args) => sweep::score(args).map(|()| None),
-        Command::Tables { results } => sweep::tables(results).map(|()| None),
+        Command::Tables { results, measure } => sweep::tables(results, *measure).map(|()| None),
     };
     match out {
         Ok(v) => {

@@ -11,7 +11,7 @@ use benchmark::EvalSamples;
 use benchmark::mapfile::MapFormat;
 use benchmark::precomputed::MapDirectory;
 use benchmark::sweep::{Method, Observer, Plan, RecordStore, Settings, Sweep};
-use benchmark::tables::Record;
+use benchmark::tables::{Measure, Record};
 use dataset::{Class, Dataset, PairKey};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -240,12 +240,18 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
     })
 }
 
-/// `runner tables --results DIR`.
-pub fn tables(results: &Path) -> Result<()> {
+/// `runner tables --results DIR [--measure M]`: the tables in `D` written
+/// again, printed in `measure`.
+pub fn tables(results: &Path, measure: Measure) -> Result<()> {
     let store = RecordStore::open(results);
     let plan = store.read_plan()?;
     let (tables, c) = store.write_tables(&plan)?;
-    println!("{}", tables.to_markdown());
+    let shown = if measure == Measure::D {
+        tables
+    } else {
+        store.tables(&plan, measure).0
+    };
+    println!("{}", shown.to_markdown());
     println!(
         "{} scored, {} failed, {} timed out; tables in {}",
         c.ok,

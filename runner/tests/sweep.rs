@@ -176,6 +176,39 @@ fn a_small_sweep_records_failures_resumes_and_repeats() {
         .unwrap();
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains(&tables[..200]));
+    // ... and prints them in another reading, leaving the files in D.
+    for (measure, title) in [
+        (
+            "auc",
+            "sm1: mean area under the cumulative error curve up to 0.25",
+        ),
+        ("d_sqrt_area", "sm1: mean D / sqrt(area of X) per class"),
+        (
+            "d_diameter",
+            "sm1: mean D / geodesic diameter of X per class",
+        ),
+    ] {
+        let out = runner()
+            .args(["tables", "--measure", measure, "--results"])
+            .arg(&cut)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        assert!(out.status.success() && text.contains(title), "{text}");
+        assert!(text.contains("| Isometry | 0."), "{text}");
+    }
+    assert_eq!(
+        std::fs::read_to_string(cut.join("tables.md")).unwrap(),
+        tables
+    );
+    let record: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(cut.join("records/sm1/0001.isometry.1.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(record["score"]["evaluation"]["kind"], "exact");
+    assert_eq!(record["score"]["geodesics"], "fmm");
+    assert_eq!(record["score"]["curve"].as_array().unwrap().len(), 51);
+    assert!(record["score"]["auc_025"].as_f64().unwrap() > 0.0);
 
     // Same data, one pair at a time instead of two: byte-identical tables.
     let again = dir.join("again");

@@ -1,7 +1,10 @@
-//! Evaluation cost: one dense correspondence on TOSCA david0 (52,565 vertices)
-//! with S = 512, from a cold field cache (fast-marching setup and 512 fields)
-//! and from a warm one (a second method on the same pair). Needs
-//! `../shared/data`; without it the benchmark does nothing.
+//! Evaluation cost on TOSCA david0 (52,565 vertices) against david1: one
+//! dense correspondence with S = 512, from a cold field cache (fast-marching
+//! setup and 512 fields) and from a warm one (a second method on the same
+//! pair); and the exact measure of every vertex for a map near the truth
+//! (each vertex sent to a neighbour of its truth) and for one wrong almost
+//! everywhere (which passes the work budget and falls back to its sample).
+//! Needs `../shared/data`; without it the benchmark does nothing.
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
@@ -40,6 +43,27 @@ fn bench(c: &mut Criterion) {
     g.bench_function("warm", |b| {
         b.iter(|| e.score(&y, &labels, &corr, &sample).unwrap())
     });
+    g.finish();
+
+    let topo = x.topology();
+    let near: Vec<u32> = labels
+        .iter()
+        .map(|&v| topo.vertex_neighbors.row(v as usize)[0])
+        .collect();
+    let near = Correspondence::dense(&near);
+    let mut g = c.benchmark_group("evaluate-david0-exact");
+    g.sample_size(10);
+    for (name, c) in [("near-truth", &near), ("wrong", &corr)] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                e.score_pair(&y, &labels, &[c], EvalSamples::All)
+                    .unwrap()
+                    .pop()
+                    .unwrap()
+                    .unwrap()
+            })
+        });
+    }
     g.finish();
 }
 

@@ -49,9 +49,29 @@ impl std::str::FromStr for EvalSamples {
     }
 }
 
-/// Radii of the cumulative curve, in units of `sqrt(area of X)`: 0 to 0.25 in
-/// steps of 0.01.
-pub const CURVE_STEPS: usize = 26;
+/// Points of the cumulative curve: radii 0 to 0.25 `sqrt(area of X)` in
+/// steps of [`CURVE_STEP`] (as Kim et al. 2011 plot it).
+pub const CURVE_STEPS: usize = 51;
+
+/// Step of the cumulative curve, in units of `sqrt(area of X)`.
+pub const CURVE_STEP: f64 = 0.005;
+
+/// The area under a cumulative curve (of [`CURVE_STEPS`] points, steps of
+/// [`CURVE_STEP`]) from 0 to `upto`, divided by `upto`: 1 for a map whose
+/// every point is exact, 0 for one whose every point is farther than
+/// `upto`. Trapezoids between the curve's points.
+pub fn curve_area(curve: &[f64], upto: f64) -> Option<f64> {
+    let n = (upto / CURVE_STEP).round() as usize;
+    if n == 0 || curve.len() <= n {
+        return None;
+    }
+    // The step cancels: the mean of the n trapezoids' heights.
+    let twice: f64 = (0..n).map(|i| curve[i] + curve[i + 1]).sum();
+    Some(twice / (2 * n) as f64)
+}
+
+/// Sweeps of the geodesic diameter's estimate.
+const DIAMETER_SWEEPS: usize = 4;
 
 /// The score of one correspondence.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -60,6 +80,9 @@ pub struct Score {
     pub d: f64,
     /// `D / sqrt(area of X)`.
     pub d_normalized: f64,
+    /// `D` over the geodesic diameter of `X` ([`Evaluator::diameter`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub d_diameter: Option<f64>,
     /// Mean distance to the ground truth.
     pub direct_mean: f64,
     /// Mean distance to the symmetric ground truth.
@@ -68,9 +91,18 @@ pub struct Score {
     pub symmetric: bool,
     /// Number of pairs evaluated.
     pub m: usize,
-    /// `curve[i]`: fraction of pairs within `i / 100 * sqrt(area)` of their
-    /// (direct or symmetric, as chosen) ground truth.
+    /// `curve[i]`: fraction of pairs within `i * 0.005 * sqrt(area)` of their
+    /// (direct or symmetric, as chosen) ground truth, `i = 0..=50`.
     pub curve: Vec<f64>,
+    /// The curve's normalized area up to 0.1 ([`curve_area`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub auc_010: Option<f64>,
+    /// The curve's normalized area up to 0.25.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub auc_025: Option<f64>,
+    /// The geodesic engine of the fields (`fmm`, `heat` or `dijkstra`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geodesics: Option<String>,
     /// How the points were chosen and read (absent in records made before
     /// the exact measure: a sample of 512).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -118,6 +150,7 @@ pub struct Evaluator {
     size: f64,
     fields: FieldCache,
     work_budget: u64,
+    diameter: f64,
 }
 
 /// A score and the chosen reading's per-point errors.
@@ -160,13 +193,34 @@ impl Evaluator {
             )));
         }
         let size = x.area().sqrt();
+        let diameter = geodesic_diameter(fields.engine(), n)?;
         Ok(Self {
             x,
             sym,
             size,
             fields,
             work_budget: DEFAULT_WORK_BUDGET,
+            diameter,
         })
+    }
+
+    /// The geodesic diameter of `X`, estimated once per null by repeated
+    /// farthest-point sweeps: a whole field from vertex 0, then from the
+    /// vertex farthest from it, and so on, four fields in all; the largest
+    /// distance seen: a lower bound of the true diameter (on a tree, two
+    /// sweeps already give it exactly).
+    pub fn diameter(&self) -> f64 {
+        self.diameter
+    }
+
+    /// The values a score derives from `d` and the chosen errors' curve.
+    fn readings(&self, d: f64, curve: &[f64]) -> (Option<f64>, Option<f64>, Option<f64>) {
+        let per_diameter = (self.diameter > 0.0).then(|| d / self.diameter);
+        (
+            per_diameter,
+            curve_area(curve, 0.1),
+            curve_area(curve, 0.25),
+        )
     }
 
     /// Give the exact measure of one dense map at most `work` vertices
@@ -324,19 +378,26 @@ impl Evaluator {
         } else {
             (chosen_sum, other_sum)
         };
+        let d = chosen_sum / m as f64;
+        let curve = self.curve(chosen);
+        let (d_diameter, auc_010, auc_025) = self.readings(d, &curve);
         Score {
-            d: chosen_sum / m as f64,
-            d_normalized: chosen_sum / m as f64 / self.size,
+            d,
+            d_normalized: d / self.size,
+            d_diameter,
             direct_mean: direct_sum / m as f64,
             symmetric_mean: symmetric_sum / m as f64,
             symmetric: r.symmetric_first == first_chosen,
             m,
-            curve: self.curve(chosen),
+            curve,
+            auc_010,
+            auc_025,
             evaluation: Some(Evaluation::Exact {
                 other_bounded,
                 fields: r.fields,
                 work: r.work,
             }),
+            geodesics: Some(self.fields.engine().method().name().to_string()),
         }
     }
 
@@ -345,7 +406,7 @@ impl Evaluator {
         let m = errors.len().max(1) as f64;
         (0..CURVE_STEPS)
             .map(|i| {
-                let r = i as f64 / 100.0 * self.size;
+                let r = i as f64 * CURVE_STEP * self.size;
                 errors.iter().filter(|&&e| e <= r).count() as f64 / m
             })
             .collect()
@@ -461,18 +522,47 @@ impl Evaluator {
         let use_sym = ss < sd;
         let chosen = if use_sym { symmetric } else { direct };
         let d = sd.min(ss) / m as f64;
+        let curve = self.curve(&chosen);
+        let (d_diameter, auc_010, auc_025) = self.readings(d, &curve);
         let score = Score {
             d,
             d_normalized: d / self.size,
+            d_diameter,
             direct_mean: sd / m as f64,
             symmetric_mean: ss / m as f64,
             symmetric: use_sym,
             m,
-            curve: self.curve(&chosen),
+            curve,
+            auc_010,
+            auc_025,
             evaluation: None,
+            geodesics: Some(self.fields.engine().method().name().to_string()),
         };
         Ok((score, chosen))
     }
+}
+
+/// The largest distance of [`DIAMETER_SWEEPS`] farthest-point sweeps from
+/// vertex 0 (unreachable vertices ignored).
+fn geodesic_diameter(engine: &geodesics::Engine, n: usize) -> Result<f64> {
+    let mut row = vec![0.0; n];
+    let mut from = 0u32;
+    let mut best = 0.0f64;
+    for _ in 0..DIAMETER_SWEEPS.min(n) {
+        engine.distances(&[geodesics::Source::Vertex(from)], &mut row)?;
+        let (far, d) = row
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| d.is_finite())
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .map_or((0, 0.0), |(v, d)| (v as u32, *d));
+        best = best.max(d);
+        if far == from {
+            break;
+        }
+        from = far;
+    }
+    Ok(best)
 }
 
 /// The standard error of the mean of `e`.

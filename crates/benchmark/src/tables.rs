@@ -60,6 +60,89 @@ impl Record {
     }
 }
 
+/// The reading a table shows: the paper's `D` (the default) or one of the
+/// normalized readings the field uses today.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Measure {
+    /// The mean geodesic error `D`.
+    #[default]
+    D,
+    /// `D / sqrt(area of X)`.
+    DSqrtArea,
+    /// `D` over the geodesic diameter of `X`.
+    DDiameter,
+    /// The area under the cumulative curve up to 0.25 (higher is better).
+    Auc,
+}
+
+impl Measure {
+    /// Every reading, in command-line order.
+    pub const ALL: [Measure; 4] = [
+        Measure::D,
+        Measure::DSqrtArea,
+        Measure::DDiameter,
+        Measure::Auc,
+    ];
+
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Measure::D => "d",
+            Measure::DSqrtArea => "d_sqrt_area",
+            Measure::DDiameter => "d_diameter",
+            Measure::Auc => "auc",
+        }
+    }
+
+    /// A pair's value, if its score has it.
+    pub fn value(self, s: &Score) -> Option<f64> {
+        match self {
+            Measure::D => Some(s.d),
+            Measure::DSqrtArea => Some(s.d_normalized),
+            Measure::DDiameter => s.d_diameter,
+            Measure::Auc => s.auc_025,
+        }
+    }
+
+    fn higher_is_better(self) -> bool {
+        self == Measure::Auc
+    }
+
+    fn decimals(self) -> usize {
+        match self {
+            Measure::D => 2,
+            Measure::DSqrtArea | Measure::DDiameter => 4,
+            Measure::Auc => 3,
+        }
+    }
+
+    fn title(self) -> &'static str {
+        match self {
+            Measure::D => "mean geodesic error D",
+            Measure::DSqrtArea => "mean D / sqrt(area of X)",
+            Measure::DDiameter => "mean D / geodesic diameter of X",
+            Measure::Auc => {
+                "mean area under the cumulative error curve up to 0.25 sqrt(area) (higher is better)"
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for Measure {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Measure::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Measure::ALL.iter().map(|m| m.name()).collect();
+                format!("unknown measure `{s}` (expected {})", names.join(", "))
+            })
+    }
+}
+
 /// One cell of Tables 1-5.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Cell {
@@ -73,6 +156,18 @@ pub struct Cell {
     /// budget was passed).
     #[serde(default)]
     pub estimated: usize,
+    /// Mean `D / sqrt(area)` of the scored pairs.
+    #[serde(default)]
+    pub d_sqrt_area: Option<f64>,
+    /// Mean `D / diameter` of the scored pairs that have it.
+    #[serde(default)]
+    pub d_diameter: Option<f64>,
+    /// Mean area under the curve up to 0.1.
+    #[serde(default)]
+    pub auc_010: Option<f64>,
+    /// Mean area under the curve up to 0.25.
+    #[serde(default)]
+    pub auc_025: Option<f64>,
 }
 
 impl Cell {
@@ -81,15 +176,19 @@ impl Cell {
         scored: 0,
         expected: 0,
         estimated: 0,
+        d_sqrt_area: None,
+        d_diameter: None,
+        auc_010: None,
+        auc_025: None,
     };
 
-    fn text(&self) -> String {
+    fn text(&self, decimals: usize) -> String {
         let Some(m) = self.mean else {
             return "-".into();
         };
         let missing = if self.scored < self.expected { "*" } else { "" };
         let estimated = if self.estimated > 0 { "~" } else { "" };
-        format!("{m:.2}{missing}{estimated}")
+        format!("{m:.decimals$}{missing}{estimated}")
     }
 }
 
@@ -101,6 +200,10 @@ pub struct MethodTable {
     /// Rows in [`Class::ALL`] order, then the Average row; columns strength 1,
     /// <=2, ..., <=5.
     pub cells: Vec<[Cell; 5]>,
+    /// The mean cumulative curve of each cell (`curves[row][col]`, the
+    /// points of [`Score::curve`]); empty where no pair has one.
+    #[serde(default)]
+    pub curves: Vec<Vec<Vec<f64>>>,
 }
 
 /// Row titles, the paper's.
@@ -123,53 +226,84 @@ pub struct Tables {
     pub methods: Vec<MethodTable>,
     /// Table 6: per row, the winners at strength 1, <=3, <=5.
     pub winners: Vec<[String; 3]>,
+    /// The reading of the cells' `mean`.
+    #[serde(default)]
+    pub measure: Measure,
 }
 
 impl Tables {
     /// Aggregate `records` for `methods` over the pairs `expected` (the pairs
-    /// the sweep set out to run; records of other pairs are ignored).
+    /// the sweep set out to run; records of other pairs are ignored), in `D`.
     pub fn new(records: &[Record], methods: &[String], expected: &[PairKey]) -> Self {
-        // (D, whether it is an estimate) per (method, pair).
-        let mut d: BTreeMap<(&str, PairKey), (f64, bool)> = BTreeMap::new();
+        Self::with_measure(records, methods, expected, Measure::D)
+    }
+
+    /// The same in the reading `measure` (Table 6 then takes the largest
+    /// cell for the area under the curve, the smallest for the others).
+    pub fn with_measure(
+        records: &[Record],
+        methods: &[String],
+        expected: &[PairKey],
+        measure: Measure,
+    ) -> Self {
+        let mut scores: BTreeMap<(&str, PairKey), &Score> = BTreeMap::new();
         for r in records {
             if let (Status::Ok, Some(s), Some(k)) = (r.status, &r.score, r.key()) {
-                let estimated = matches!(s.evaluation, Some(Evaluation::Estimated { .. }));
-                d.insert((r.method.as_str(), k), (s.d, estimated));
+                scores.insert((r.method.as_str(), k), s);
             }
         }
+        let mean = |v: &[f64]| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
         let tables: Vec<MethodTable> = methods
             .iter()
             .map(|m| {
                 let mut cells = Vec::new();
+                let mut curves = Vec::new();
                 for class in Class::ALL {
                     let mut row = [Cell::EMPTY; 5];
+                    let mut row_curves = Vec::new();
                     for (col, cell) in row.iter_mut().enumerate() {
                         let keys: Vec<&PairKey> = expected
                             .iter()
                             .filter(|k| k.class == class && usize::from(k.strength) <= col + 1)
                             .collect();
-                        let found: Vec<(f64, bool)> = keys
+                        let found: Vec<&Score> = keys
                             .iter()
-                            .filter_map(|k| d.get(&(m.as_str(), **k)).copied())
+                            .filter_map(|k| scores.get(&(m.as_str(), **k)).copied())
                             .collect();
-                        let vals: Vec<f64> = found.iter().map(|&(v, _)| v).collect();
-                        *cell = Cell {
-                            mean: (!vals.is_empty())
-                                .then(|| vals.iter().sum::<f64>() / vals.len() as f64),
-                            scored: vals.len(),
-                            expected: keys.len(),
-                            estimated: found.iter().filter(|&&(_, e)| e).count(),
+                        let of = |f: &dyn Fn(&Score) -> Option<f64>| -> Option<f64> {
+                            let v: Vec<f64> = found.iter().filter_map(|s| f(s)).collect();
+                            mean(&v)
                         };
+                        *cell = Cell {
+                            mean: of(&|s| measure.value(s)),
+                            scored: found.len(),
+                            expected: keys.len(),
+                            estimated: found
+                                .iter()
+                                .filter(|s| {
+                                    matches!(s.evaluation, Some(Evaluation::Estimated { .. }))
+                                })
+                                .count(),
+                            d_sqrt_area: of(&|s| Some(s.d_normalized)),
+                            d_diameter: of(&|s| s.d_diameter),
+                            auc_010: of(&|s| s.auc_010),
+                            auc_025: of(&|s| s.auc_025),
+                        };
+                        row_curves.push(mean_curve(found.iter().map(|s| &s.curve)));
                     }
                     cells.push(row);
+                    curves.push(row_curves);
                 }
                 let mut avg = [Cell::EMPTY; 5];
+                let mut avg_curves = Vec::new();
                 for (col, a) in avg.iter_mut().enumerate() {
-                    let present: Vec<f64> = cells.iter().filter_map(|r| r[col].mean).collect();
+                    let of = |f: &dyn Fn(&Cell) -> Option<f64>| -> Option<f64> {
+                        let v: Vec<f64> = cells.iter().filter_map(|r| f(&r[col])).collect();
+                        mean(&v)
+                    };
                     let any = cells.iter().any(|r| r[col].expected > 0);
                     *a = Cell {
-                        mean: (!present.is_empty())
-                            .then(|| present.iter().sum::<f64>() / present.len() as f64),
+                        mean: of(&|c| c.mean),
                         scored: cells.iter().map(|r| r[col].scored).sum(),
                         expected: if any {
                             cells.iter().map(|r| r[col].expected).sum()
@@ -177,12 +311,19 @@ impl Tables {
                             0
                         },
                         estimated: cells.iter().map(|r| r[col].estimated).sum(),
+                        d_sqrt_area: of(&|c| c.d_sqrt_area),
+                        d_diameter: of(&|c| c.d_diameter),
+                        auc_010: of(&|c| c.auc_010),
+                        auc_025: of(&|c| c.auc_025),
                     };
+                    avg_curves.push(mean_curve(curves.iter().map(|r: &Vec<Vec<f64>>| &r[col])));
                 }
                 cells.push(avg);
+                curves.push(avg_curves);
                 MethodTable {
                     method: m.clone(),
                     cells,
+                    curves,
                 }
             })
             .collect();
@@ -193,7 +334,11 @@ impl Tables {
                         .iter()
                         .filter_map(|t| t.cells[row][col].mean.map(|v| (t.method.as_str(), v)))
                         .collect();
-                    let round = |v: f64| (v * 100.0).round() as i64;
+                    let scale = 10f64.powi(measure.decimals() as i32);
+                    let round = |v: f64| {
+                        let r = (v * scale).round() as i64;
+                        if measure.higher_is_better() { -r } else { r }
+                    };
                     match vals.iter().map(|&(_, v)| round(v)).min() {
                         None => "-".to_string(),
                         Some(best) => vals
@@ -209,6 +354,7 @@ impl Tables {
         Self {
             methods: tables,
             winners,
+            measure,
         }
     }
 
@@ -262,14 +408,18 @@ impl Tables {
         for (i, t) in self.methods.iter().enumerate() {
             let _ = writeln!(
                 s,
-                "Table {}. {}: mean geodesic error D per class, strength 1 to <=5.\n",
+                "Table {}. {}: {} per class, strength 1 to <=5.\n",
                 i + 1,
-                t.method
+                t.method,
+                self.measure.title()
             );
             let _ = writeln!(s, "| | {} |", COLUMNS.join(" | "));
             let _ = writeln!(s, "|---|{}", "---|".repeat(5));
             for (r, row) in t.cells.iter().enumerate() {
-                let cells: Vec<String> = row.iter().map(|c| c.text()).collect();
+                let cells: Vec<String> = row
+                    .iter()
+                    .map(|c| c.text(self.measure.decimals()))
+                    .collect();
                 let _ = writeln!(s, "| {} | {} |", titles[r], cells.join(" | "));
             }
             s.push('\n');
@@ -303,27 +453,34 @@ impl Tables {
         s
     }
 
-    /// CSV: one line per cell
-    /// (`table,method,row,column,mean,scored,expected,estimated`), then the
-    /// winners (`6,winners,row,column,methods,,,`).
+    /// CSV: one line per cell (`table,method,row,column,mean,scored,expected,
+    /// estimated,d_sqrt_area,d_diameter,auc_0.1,auc_0.25`, `mean` in the
+    /// tables' measure), then the winners (`6,winners,row,column,methods`
+    /// and empty fields).
     pub fn to_csv(&self) -> String {
         let titles = row_titles();
-        let mut s = String::from("table,method,row,column,mean,scored,expected,estimated\n");
+        let mut s = String::from(
+            "table,method,row,column,mean,scored,expected,estimated,d_sqrt_area,d_diameter,auc_0.1,auc_0.25\n",
+        );
+        let num = |v: Option<f64>| v.map(|m| format!("{m:.6}")).unwrap_or_default();
         for (i, t) in self.methods.iter().enumerate() {
             for (r, row) in t.cells.iter().enumerate() {
                 for (c, cell) in row.iter().enumerate() {
-                    let mean = cell.mean.map(|m| format!("{m:.6}")).unwrap_or_default();
                     let _ = writeln!(
                         s,
-                        "{},{},{},{},{},{},{},{}",
+                        "{},{},{},{},{},{},{},{},{},{},{},{}",
                         i + 1,
                         t.method,
                         titles[r],
                         COLUMNS[c],
-                        mean,
+                        num(cell.mean),
                         cell.scored,
                         cell.expected,
-                        cell.estimated
+                        cell.estimated,
+                        num(cell.d_sqrt_area),
+                        num(cell.d_diameter),
+                        num(cell.auc_010),
+                        num(cell.auc_025)
                     );
                 }
             }
@@ -332,7 +489,7 @@ impl Tables {
             for (c, col) in WINNER_COLUMNS.iter().enumerate() {
                 let _ = writeln!(
                     s,
-                    "{},winners,{},{},\"{}\",,,",
+                    "{},winners,{},{},\"{}\",,,,,,,",
                     self.methods.len() + 1,
                     titles[r],
                     COLUMNS[*col],
@@ -361,7 +518,10 @@ impl Tables {
                 if r == Class::ALL.len() {
                     s.push_str("\\hline\n");
                 }
-                let cells: Vec<String> = row.iter().map(|c| c.text()).collect();
+                let cells: Vec<String> = row
+                    .iter()
+                    .map(|c| c.text(self.measure.decimals()))
+                    .collect();
                 let _ = writeln!(s, "{} & {} \\\\", titles[r], cells.join(" & "));
             }
             s.push_str("\\hline\n\\end{tabular}\n\\end{table}\n\n");
@@ -383,4 +543,24 @@ impl Tables {
         s.push_str("\\hline\n\\end{tabular}\n\\end{table}\n");
         s
     }
+}
+
+/// The pointwise mean of the curves of equal, non-zero length (others
+/// ignored, as records made before the curve's finer steps).
+fn mean_curve<'a>(curves: impl Iterator<Item = &'a Vec<f64>>) -> Vec<f64> {
+    let mut sum: Vec<f64> = Vec::new();
+    let mut n = 0usize;
+    for c in curves {
+        if c.is_empty() || (!sum.is_empty() && c.len() != sum.len()) {
+            continue;
+        }
+        if sum.is_empty() {
+            sum = vec![0.0; c.len()];
+        }
+        for (s, v) in sum.iter_mut().zip(c) {
+            *s += v;
+        }
+        n += 1;
+    }
+    sum.iter().map(|s| s / n.max(1) as f64).collect()
 }

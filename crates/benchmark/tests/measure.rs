@@ -3,6 +3,7 @@
 
 #![allow(clippy::unwrap_used)] // test helpers: a failure is a failed test
 
+use benchmark::measure::CURVE_STEP;
 use benchmark::tables::{Record, Status, Tables};
 use benchmark::{EvalSamples, Evaluator, FieldCache, Score};
 use dataset::{Class, PairKey};
@@ -44,7 +45,9 @@ fn ground_truth_and_symmetric_ground_truth_score_zero() {
     let labels: Vec<u32> = (0..x.n_vertices() as u32).collect();
     let s = score(&e, &x, &labels, &labels);
     assert_eq!((s.d, s.symmetric, s.m), (0.0, false, x.n_vertices()));
-    assert_eq!(s.curve[0], 1.0);
+    // The ground truth's curve is 1 at every radius, its areas 1.
+    assert!(s.curve.iter().all(|&c| c == 1.0), "{:?}", s.curve);
+    assert_eq!((s.auc_010, s.auc_025), (Some(1.0), Some(1.0)));
     let mirrored: Vec<u32> = labels.iter().map(|&g| sym[g as usize]).collect();
     let s = score(&e, &x, &labels, &mirrored);
     assert_eq!((s.d, s.symmetric), (0.0, true));
@@ -71,9 +74,25 @@ fn a_shift_by_one_square_scores_its_exact_mean() {
     // Every pair within 1 of its ground truth; 1 is 0.13 sqrt(area) here.
     let size = (NX as f64 * NY as f64).sqrt();
     assert!((s.d_normalized - want / size).abs() < 1e-6);
-    let r = (100.0 / size).ceil() as usize;
+    let r = (1.0 / (CURVE_STEP * size)).ceil() as usize;
     assert_eq!(s.curve[r], 1.0);
+    assert_eq!(s.curve[r - 1], 1.0 / (NX + 1) as f64);
     assert!((s.curve[0] - 1.0 / (NX + 1) as f64).abs() < 1e-12);
+    assert_eq!(s.curve.len(), 51);
+    // The curve is 1/9 below radius 1 (r = 32 steps here) and 1 from there:
+    // its area up to 0.1 is 1/9, up to 0.25 (31 steps at 1/9, one
+    // trapezoid, 18 steps at 1) / 50 = 0.44.
+    assert_eq!(r, 32);
+    assert!((s.auc_010.unwrap() - 1.0 / 9.0).abs() < 1e-12);
+    assert!((s.auc_025.unwrap() - 0.44).abs() < 1e-12);
+    // The diameter of the 8 x 5 rectangle is its diagonal.
+    assert!(
+        (e.diameter() - 89f64.sqrt()).abs() < 1e-6,
+        "{}",
+        e.diameter()
+    );
+    assert!((s.d_diameter.unwrap() - want / 89f64.sqrt()).abs() < 1e-6);
+    assert_eq!(s.geodesics.as_deref(), Some("fmm"));
 }
 
 #[test]
@@ -182,6 +201,10 @@ fn rec(method: &str, pair: &str, d: Option<f64>) -> Record {
             m: 10,
             curve: vec![],
             evaluation: None,
+            d_diameter: None,
+            auc_010: None,
+            auc_025: None,
+            geodesics: None,
         }),
         seconds: 0.1,
         diagnostics: vec![],
@@ -302,5 +325,10 @@ fn estimated_pairs_are_marked_and_counted() {
     let md = t.to_markdown();
     assert!(md.contains("| Isometry | 1.00~ |"), "{md}");
     assert!(md.contains("a, Isometry: 1 of 10 pairs estimated"), "{md}");
-    assert!(t.to_csv().contains("1,a,Isometry,1,1.000000,2,2,1\n"));
+    assert!(
+        t.to_csv()
+            .contains("1,a,Isometry,1,1.000000,2,2,1,0.010000,,,\n"),
+        "{}",
+        t.to_csv()
+    );
 }

@@ -102,6 +102,15 @@ impl Engine {
         }
     }
 
+    /// The method this engine implements.
+    pub fn method(&self) -> Method {
+        match self {
+            Engine::Dijkstra(_) => Method::Dijkstra,
+            Engine::Fmm(_) => Method::Fmm,
+            Engine::Heat(_) => Method::Heat,
+        }
+    }
+
     /// Distances from the nearest of `sources` to every vertex.
     pub fn distances(&self, sources: &[Source], out: &mut [f64]) -> Result<()> {
         match self {

@@ -4,7 +4,7 @@
 //! whole records only.
 
 use crate::error::{BenchError, Result};
-use crate::tables::{Record, Status, Tables};
+use crate::tables::{Measure, Record, Status, Tables};
 use dataset::PairKey;
 use mesh_core::MeshError;
 use serde::{Deserialize, Serialize};
@@ -107,6 +107,14 @@ impl RecordStore {
     /// Rebuild the tables of `plan` from the stored records, write them in
     /// every format, and count the records.
     pub fn write_tables(&self, plan: &Plan) -> Result<(Tables, Counts)> {
+        let (tables, counts) = self.tables(plan, Measure::D);
+        self.write_table_files(&tables)?;
+        Ok((tables, counts))
+    }
+
+    /// The tables of `plan` in the reading `measure`, from the stored
+    /// records, and the records counted.
+    pub fn tables(&self, plan: &Plan, measure: Measure) -> (Tables, Counts) {
         let mut records = Vec::new();
         let mut counts = Counts::default();
         for m in &plan.methods {
@@ -125,7 +133,12 @@ impl RecordStore {
             }
         }
         let expected: Vec<PairKey> = plan.pairs.iter().filter_map(|p| p.parse().ok()).collect();
-        let tables = Tables::new(&records, &plan.methods, &expected);
+        let tables = Tables::with_measure(&records, &plan.methods, &expected, measure);
+        (tables, counts)
+    }
+
+    /// Write `tables` as `tables.md`, `.csv`, `.tex` and `.json`.
+    fn write_table_files(&self, tables: &Tables) -> Result<()> {
         let json = serde_json::to_string_pretty(&tables)
             .map_err(|e| BenchError::Invalid(format!("tables cannot be written as JSON: {e}")))?;
         for (name, text) in [
@@ -139,7 +152,7 @@ impl RecordStore {
                 w.write_all(text.as_bytes())
             })?;
         }
-        Ok((tables, counts))
+        Ok(())
     }
 }
 
