@@ -324,7 +324,10 @@ fn real_labels_and_their_mirror_images_score_zero() {
         "0.00"
     );
     assert_eq!(direct["score"]["symmetric"], false);
-    assert_eq!(direct["score"]["m"], 512);
+    // Every vertex, exactly (the isometry pairs share the null's vertices).
+    assert_eq!(direct["score"]["m"], null.n_vertices());
+    assert_eq!(direct["score"]["evaluation"]["kind"], "exact");
+    assert_eq!(direct["score"]["evaluation"]["other_bounded"], true);
     let sym_score = eval(&mirror_file);
     assert_eq!(
         format!("{:.2}", sym_score["score"]["d"].as_f64().unwrap()),
@@ -333,6 +336,28 @@ fn real_labels_and_their_mirror_images_score_zero() {
     assert_eq!(sym_score["score"]["symmetric"], true);
     let bad = eval(&shifted_file);
     assert!(bad["score"]["d"].as_f64().unwrap() > 5.0, "{bad}");
+    // Wrong almost everywhere on 25k vertices: past the exact measure's
+    // budget, so estimated on a random sample, with its standard error.
+    let how = &bad["score"]["evaluation"];
+    assert_eq!(how["kind"], "estimated", "{how}");
+    assert!(how["standard_error"].as_f64().unwrap() > 0.0, "{how}");
+    // The farthest-point estimate of before, on request.
+    let sampled = json_of(
+        runner()
+            .args([
+                "evaluate",
+                "--pair",
+                "0002.isometry.3",
+                "--eval-samples",
+                "512",
+                "--data",
+            ])
+            .arg(&shrec)
+            .arg("--map")
+            .arg(&labels),
+    );
+    assert_eq!(sampled["score"]["m"], 512);
+    assert_eq!(sampled["score"]["evaluation"]["kind"], "sampled");
     // A map of the wrong length is refused in one line.
     std::fs::write(dir.join("short.labels"), "1\n2\n").unwrap();
     let out = runner()

@@ -24,7 +24,7 @@ fn real_isometry_pairs_beat_the_pyfm_reference() {
     )
     .unwrap();
     for s in &scores {
-        eprintln!("{} | fm {:.2} ({:.1} s)", s.pair.stem(), s.d, s.seconds);
+        eprintln!("{} | fm {:.10} ({:.1} s)", s.pair.stem(), s.d, s.seconds);
     }
     assert_eq!(scores.len(), 10);
     let avg = scores.iter().map(|s| s.d).sum::<f64>() / 10.0;

@@ -41,7 +41,7 @@ fn real_isometry_pairs_are_matched() {
     for s in &scores {
         let tag = if s.method < 2 { "" } else { " (lengths)" };
         eprintln!(
-            "{} | {}{tag} {:.2} ({:.1} s)",
+            "{} | {}{tag} {:.10} ({:.1} s)",
             s.pair.stem(),
             methods[s.method].name(),
             s.d,
