@@ -4,11 +4,10 @@
 #![allow(clippy::unwrap_used)] // test helpers: a failed call is a failed test
 
 use std::path::PathBuf;
-use std::process::Command;
 
-fn runner() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_runner"))
-}
+mod common;
+
+use common::{json_of, runner};
 
 /// Run with `args` on the octahedron; expect exit code 2 and an error containing
 /// `message`, on one line unless it is a usage error (clap adds a hint line).
@@ -155,22 +154,8 @@ fn geodesic_writes_one_column_per_source() {
     );
 }
 
-/// Run `cmd`, expect success, parse its standard output as JSON.
-fn json_of(cmd: &mut Command) -> serde_json::Value {
-    let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("runner-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("runner", name)
 }
 
 #[test]

@@ -7,15 +7,12 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn runner() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_runner"))
-}
+mod common;
+
+use common::{runner, stdout_of};
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("external-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("external", name)
 }
 
 fn fixture(name: &str) -> String {
@@ -28,34 +25,7 @@ fn fixture(name: &str) -> String {
 
 /// One small creature's dataset in `dir`.
 fn small_dataset(dir: &Path) {
-    let out = runner()
-        .args([
-            "generate",
-            "--creature",
-            "quadruped",
-            "--vertices",
-            "2000",
-            "--id",
-            "1",
-            "--out",
-        ])
-        .arg(dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-fn stdout_of(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).to_string()
+    common::creature_dataset(dir, &[("1", "quadruped")]);
 }
 
 /// Whether process `pid` runs (a killed process that its new parent has not

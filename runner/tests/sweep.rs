@@ -8,50 +8,17 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn runner() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_runner"))
-}
+mod common;
+
+use common::{runner, stdout_of as summary};
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sweep-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("sweep", name)
 }
 
 /// Two small creatures' datasets in `dir`.
 fn small_dataset(dir: &Path) {
-    for (id, c) in [("1", "biped"), ("2", "quadruped")] {
-        let out = runner()
-            .args([
-                "generate",
-                "--creature",
-                c,
-                "--vertices",
-                "2000",
-                "--id",
-                id,
-                "--out",
-            ])
-            .arg(dir)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    }
-}
-
-/// The summary line of a successful run.
-fn summary(out: &std::process::Output) -> String {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).to_string()
+    common::creature_dataset(dir, &[("1", "biped"), ("2", "quadruped")]);
 }
 
 /// The sweep over three classes at strengths 1 and 2 of `data`.

@@ -1,0 +1,60 @@
+//! Helpers the runner's integration tests share: the binary, scratch
+//! directories, small generated datasets and the checks of a run's output.
+
+#![allow(clippy::unwrap_used, dead_code)] // each test file uses some of them
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The runner binary built for these tests.
+pub fn runner() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_runner"))
+}
+
+/// A fresh, empty directory for test `name` of the file `file`.
+pub fn scratch(file: &str, name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("{file}-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The datasets of `creatures` (id, name) at 2000 vertices, in `dir`.
+pub fn creature_dataset(dir: &Path, creatures: &[(&str, &str)]) {
+    for (id, creature) in creatures {
+        let out = runner()
+            .args([
+                "generate",
+                "--creature",
+                creature,
+                "--vertices",
+                "2000",
+                "--id",
+                id,
+                "--out",
+            ])
+            .arg(dir)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
+/// The standard output of a successful run.
+pub fn stdout_of(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).to_string()
+}
+
+/// Run `cmd`, expect success, parse its standard output as JSON.
+pub fn json_of(cmd: &mut Command) -> serde_json::Value {
+    serde_json::from_str(&stdout_of(&cmd.output().unwrap())).unwrap()
+}
