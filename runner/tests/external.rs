@@ -217,6 +217,34 @@ fn external_methods_are_scored_and_their_failures_recorded() {
 }
 
 #[test]
+fn meshes_are_given_in_the_format_asked_for() {
+    let dir = scratch("formats");
+    let data = dir.join("data");
+    small_dataset(&data);
+    let file = dir.join("formats.toml");
+    let text: String = ["off", "obj", "ply"]
+        .iter()
+        .map(|f| {
+            format!(
+                "[[method]]\nname = \"id-{f}\"\ncommand = [\"sh\", \"{}\", \"{{null}}\", \"{{target}}\", \"{{out}}\"]\ndensity = \"dense\"\nformat = \"{f}\"\n",
+                fixture("identity.sh")
+            )
+        })
+        .collect();
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let s = stdout_of(&sweep(&data, &out, &file, &[]));
+    assert!(s.contains("4 pairs x 4 methods: 16 scored"), "{s}");
+    // The same map from each format: the same D.
+    for pair in ["0001.isometry.1", "0001.noise.2"] {
+        let d = |m: &str| record(&out, m, pair)["score"]["d"].as_f64().unwrap();
+        assert_eq!(d("id-off"), d("id-obj"), "{pair}");
+        assert_eq!(d("id-off"), d("id-ply"), "{pair}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn variants_are_built_and_refused_before_the_sweep() {
     let dir = scratch("variants");
     let data = dir.join("data");
