@@ -124,6 +124,9 @@ pub enum Evaluation {
         fields: usize,
         /// Vertices those fields reached.
         work: u64,
+        /// Seconds the exact measure of this map took (0 for sparse maps).
+        #[serde(default)]
+        seconds: f64,
     },
     /// A farthest-point sample of `samples` vertices (`--eval-samples S`).
     Sampled {
@@ -139,6 +142,9 @@ pub enum Evaluation {
         standard_error: f64,
         /// Vertices reached by the exact measure's fields before it stopped.
         work: u64,
+        /// Seconds the exact attempt and the estimate took.
+        #[serde(default)]
+        seconds: f64,
     },
 }
 
@@ -320,6 +326,7 @@ impl Evaluator {
                             other_bounded: false,
                             fields: 0,
                             work: 0,
+                            seconds: 0.0,
                         },
                         Density::Dense => Evaluation::Sampled { samples: s.m },
                     });
@@ -345,8 +352,15 @@ impl Evaluator {
             .map(|(p, x)| (labels[p.nearest_vertex(y).idx()], weights(&self.x, x)))
             .collect();
         let engine = self.fields.engine();
+        let start = std::time::Instant::now();
         match exact_readings(&self.x, &self.sym, engine, &terms, self.work_budget)? {
-            Ok(r) => Ok(self.exact_score(r)),
+            Ok(r) => {
+                let mut s = self.exact_score(r);
+                if let Some(Evaluation::Exact { seconds, .. }) = s.evaluation.as_mut() {
+                    *seconds = start.elapsed().as_secs_f64();
+                }
+                Ok(s)
+            }
             Err(over) => {
                 let sample = random_sample(y.n_vertices(), FALLBACK_SAMPLES, labels);
                 let (mut s, chosen) = self
@@ -357,6 +371,7 @@ impl Evaluator {
                     samples: s.m,
                     standard_error: standard_error(&chosen),
                     work: over.work,
+                    seconds: start.elapsed().as_secs_f64(),
                 });
                 Ok(s)
             }
@@ -396,6 +411,7 @@ impl Evaluator {
                 other_bounded,
                 fields: r.fields,
                 work: r.work,
+                seconds: 0.0,
             }),
             geodesics: Some(self.fields.engine().method().name().to_string()),
         }

@@ -318,6 +318,7 @@ fn estimated_pairs_are_marked_and_counted() {
             samples: 512,
             standard_error: 0.1,
             work: 1,
+            seconds: 0.0,
         });
     }
     let t = Tables::new(&records, &methods, &expected);
