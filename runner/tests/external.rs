@@ -23,6 +23,29 @@ fn fixture(name: &str) -> String {
         .to_string()
 }
 
+/// A methods file's entry running the fixture `script` as a dense external
+/// method, with `extra` lines.
+fn external_entry(name: &str, script: &str, extra: &str) -> String {
+    format!(
+        "[[method]]\nname = \"{name}\"\ncommand = [\"sh\", \"{}\", \"{{null}}\", \"{{target}}\", \"{{out}}\"]\ndensity = \"dense\"\n{extra}\n",
+        fixture(script)
+    )
+}
+
+/// Run the identity fixture by hand on `pair` of `data`, writing its map to
+/// `out`.
+fn identity_map(data: &Path, pair: &str, out: &Path) {
+    let mesh = |stem: &str| data.join(format!("{stem}.off"));
+    let made = Command::new("sh")
+        .arg(fixture("identity.sh"))
+        .arg(mesh("0001.null.0"))
+        .arg(mesh(pair))
+        .arg(out)
+        .status()
+        .unwrap();
+    assert!(made.success());
+}
+
 /// One small creature's dataset in `dir`.
 fn small_dataset(dir: &Path) {
     common::creature_dataset(dir, &[("1", "quadruped")]);
@@ -47,28 +70,22 @@ fn record(out: &Path, method: &str, pair: &str) -> serde_json::Value {
 
 /// A methods file with one external method per fixture.
 fn methods_file(dir: &Path) -> PathBuf {
-    let ext = |name: &str, script: &str, extra: &str| {
-        format!(
-            "[[method]]\nname = \"{name}\"\ncommand = [\"sh\", \"{}\", \"{{null}}\", \"{{target}}\", \"{{out}}\"]\ndensity = \"dense\"\n{extra}\n",
-            fixture(script)
-        )
-    };
     let calls = dir.join("calls.txt");
     let pids = dir.join("pids.txt");
     let text = [
-        ext(
+        external_entry(
             "identity",
             "identity.sh",
             &format!("env = {{ CALLS = \"{}\" }}", calls.display()),
         ),
-        ext("failing", "fail.sh", ""),
-        ext(
+        external_entry("failing", "fail.sh", ""),
+        external_entry(
             "hanging",
             "hang.sh",
             &format!("timeout = 1\nenv = {{ PIDFILE = \"{}\" }}", pids.display()),
         ),
-        ext("garbage", "garbage.sh", ""),
-        ext("short", "short.sh", ""),
+        external_entry("garbage", "garbage.sh", ""),
+        external_entry("short", "short.sh", ""),
     ]
     .concat();
     let path = dir.join("methods.toml");
@@ -115,17 +132,7 @@ fn external_methods_are_scored_and_their_failures_recorded() {
     let rec = record(&out, "identity", pair);
     assert_eq!(rec["status"], "ok");
     let map = dir.join("identity.map");
-    let mesh = |stem: &str| data.join(format!("{stem}.off")).display().to_string();
-    let made = Command::new("sh")
-        .args([
-            fixture("identity.sh"),
-            mesh("0001.null.0"),
-            mesh(pair),
-            map.display().to_string(),
-        ])
-        .status()
-        .unwrap();
-    assert!(made.success());
+    identity_map(&data, pair, &map);
     let evaluated: serde_json::Value = serde_json::from_str(&stdout_of(
         &runner()
             .args(["evaluate", "--pair", pair, "--data"])
@@ -225,9 +232,10 @@ fn meshes_are_given_in_the_format_asked_for() {
     let text: String = ["off", "obj", "ply"]
         .iter()
         .map(|f| {
-            format!(
-                "[[method]]\nname = \"id-{f}\"\ncommand = [\"sh\", \"{}\", \"{{null}}\", \"{{target}}\", \"{{out}}\"]\ndensity = \"dense\"\nformat = \"{f}\"\n",
-                fixture("identity.sh")
+            external_entry(
+                &format!("id-{f}"),
+                "identity.sh",
+                &format!("format = \"{f}\""),
             )
         })
         .collect();
@@ -296,18 +304,8 @@ fn maps_made_elsewhere_are_scored_and_missing_ones_counted() {
     let maps = dir.join("maps");
     std::fs::create_dir_all(&maps).unwrap();
     // Two good maps in two formats, one malformed, one for no pair.
-    let mesh = |stem: &str| data.join(format!("{stem}.off")).display().to_string();
     for pair in ["0001.isometry.1", "0001.noise.3"] {
-        let made = Command::new("sh")
-            .args([
-                fixture("identity.sh"),
-                mesh("0001.null.0"),
-                mesh(pair),
-                maps.join(format!("{pair}.map")).display().to_string(),
-            ])
-            .status()
-            .unwrap();
-        assert!(made.success());
+        identity_map(&data, pair, &maps.join(format!("{pair}.map")));
     }
     let labels = std::fs::read_to_string(data.join("0001.holes.2.labels")).unwrap();
     std::fs::write(maps.join("0001.holes.2.map"), &labels).unwrap();

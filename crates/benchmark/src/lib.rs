@@ -34,3 +34,17 @@ pub use error::{BenchError, Result};
 pub use fields::FieldCache;
 pub use measure::{EvalSamples, Evaluation, Evaluator, Score};
 pub use tables::{Record, Status, Tables};
+
+/// The one of `all` whose `name` is `s`; otherwise an error naming `what`
+/// and listing the names (the command-line parsers of the crate's enums).
+pub(crate) fn by_name<T: Copy>(
+    s: &str,
+    all: &[T],
+    name: fn(T) -> &'static str,
+    what: &str,
+) -> std::result::Result<T, String> {
+    all.iter().copied().find(|&v| name(v) == s).ok_or_else(|| {
+        let names: Vec<&str> = all.iter().map(|&v| name(v)).collect();
+        format!("unknown {what} `{s}` (expected {})", names.join(", "))
+    })
+}

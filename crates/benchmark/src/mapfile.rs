@@ -66,13 +66,7 @@ impl std::str::FromStr for MapFormat {
     type Err = String;
 
     fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
-        MapFormat::ALL
-            .into_iter()
-            .find(|f| f.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<&str> = MapFormat::ALL.iter().map(|f| f.name()).collect();
-                format!("unknown map format `{s}` (expected {})", names.join(", "))
-            })
+        crate::by_name(s, &MapFormat::ALL, MapFormat::name, "map format")
     }
 }
 

@@ -168,7 +168,7 @@ pub const FALLBACK_SAMPLES: usize = 512;
 
 /// The evaluated pairs of one correspondence: each pair's ground-truth vertex
 /// and the vertex weights of its point on `X`.
-type Plan = Vec<(u32, [(u32, f64); 3])>;
+type Plan = Vec<Term>;
 
 /// `p` on `mesh` as vertex weights.
 fn weights(mesh: &TriMesh, p: &SurfacePoint) -> [(u32, f64); 3] {
@@ -285,12 +285,7 @@ impl Evaluator {
         Ok(self
             .score_sampled(y, labels, cs, sample)?
             .into_iter()
-            .map(|r| {
-                r.map(|(mut s, _)| {
-                    s.evaluation = None;
-                    s
-                })
-            })
+            .map(|r| r.map(|(s, _)| s))
             .collect())
     }
 
@@ -344,23 +339,11 @@ impl Evaluator {
 
     /// One dense map, every vertex, or its fallback estimate.
     fn score_exact(&self, y: &TriMesh, labels: &[u32], c: &Correspondence) -> Result<Score> {
-        c.validate(y, &self.x)
-            .map_err(|e| BenchError::Invalid(format!("invalid correspondence: {e}")))?;
-        let terms: Vec<Term> = c
-            .pairs
-            .iter()
-            .map(|(p, x)| (labels[p.nearest_vertex(y).idx()], weights(&self.x, x)))
-            .collect();
+        let terms = self.plan(y, labels, c, None)?;
         let engine = self.fields.engine();
         let start = std::time::Instant::now();
         match exact_readings(&self.x, &self.sym, engine, &terms, self.work_budget)? {
-            Ok(r) => {
-                let mut s = self.exact_score(r);
-                if let Some(Evaluation::Exact { seconds, .. }) = s.evaluation.as_mut() {
-                    *seconds = start.elapsed().as_secs_f64();
-                }
-                Ok(s)
-            }
+            Ok(r) => Ok(self.exact_score(r, start.elapsed().as_secs_f64())),
             Err(over) => {
                 let sample = random_sample(y.n_vertices(), FALLBACK_SAMPLES, labels);
                 let (mut s, chosen) = self
@@ -378,23 +361,26 @@ impl Evaluator {
         }
     }
 
-    fn exact_score(&self, r: ExactReadings) -> Score {
+    /// The score of exact readings that took `seconds`.
+    fn exact_score(&self, r: ExactReadings, seconds: f64) -> Score {
         let m = r.first.errors.len();
         let (chosen, first_chosen, other_sum, other_bounded) = match &r.second {
             Second::Complete(second) if second.sum < r.first.sum => {
-                (&second.errors, false, r.first.sum, false)
+                (second, false, r.first.sum, false)
             }
-            Second::Complete(second) => (&r.first.errors, true, second.sum, false),
-            Second::Dismissed { bound } => (&r.first.errors, true, *bound, true),
+            Second::Complete(second) => (&r.first, true, second.sum, false),
+            Second::Dismissed { bound } => (&r.first, true, *bound, true),
         };
-        let chosen_sum: f64 = chosen.iter().sum();
-        let (direct_sum, symmetric_sum) = if r.symmetric_first == first_chosen {
-            (other_sum, chosen_sum)
+        // Symmetric chosen: computed first and the first won, or second and
+        // the second won.
+        let symmetric = r.symmetric_first == first_chosen;
+        let (direct_sum, symmetric_sum) = if symmetric {
+            (other_sum, chosen.sum)
         } else {
-            (chosen_sum, other_sum)
+            (chosen.sum, other_sum)
         };
-        let d = chosen_sum / m as f64;
-        let curve = self.curve(chosen);
+        let d = chosen.sum / m as f64;
+        let curve = self.curve(&chosen.errors);
         let (d_diameter, auc_010, auc_025) = self.readings(d, &curve);
         Score {
             d,
@@ -402,7 +388,7 @@ impl Evaluator {
             d_diameter,
             direct_mean: direct_sum / m as f64,
             symmetric_mean: symmetric_sum / m as f64,
-            symmetric: r.symmetric_first == first_chosen,
+            symmetric,
             m,
             curve,
             auc_010,
@@ -411,7 +397,7 @@ impl Evaluator {
                 other_bounded,
                 fields: r.fields,
                 work: r.work,
-                seconds: 0.0,
+                seconds,
             }),
             geodesics: Some(self.fields.engine().method().name().to_string()),
         }
@@ -445,6 +431,34 @@ impl Evaluator {
         Ok(())
     }
 
+    /// The evaluated pairs of `c` (checked against its shapes): those of the
+    /// vertices `sample` of a dense map, else every pair.
+    fn plan(
+        &self,
+        y: &TriMesh,
+        labels: &[u32],
+        c: &Correspondence,
+        sample: Option<&[u32]>,
+    ) -> Result<Plan> {
+        c.validate(y, &self.x)
+            .map_err(|e| BenchError::Invalid(format!("invalid correspondence: {e}")))?;
+        let pairs: Vec<&(SurfacePoint, SurfacePoint)> = match sample {
+            Some(sample) => sample
+                .iter()
+                .map(|&v| {
+                    c.pairs.get(v as usize).ok_or_else(|| {
+                        BenchError::Invalid(format!("sample vertex {v} beyond the dense map"))
+                    })
+                })
+                .collect::<Result<_>>()?,
+            None => c.pairs.iter().collect(),
+        };
+        Ok(pairs
+            .iter()
+            .map(|(p, x)| (labels[p.nearest_vertex(y).idx()], weights(&self.x, x)))
+            .collect())
+    }
+
     /// Score on the cache's fields: dense maps at `sample`, sparse ones at
     /// every pair; each score with the chosen reading's per-point errors.
     fn score_sampled(
@@ -459,26 +473,9 @@ impl Evaluator {
         // x_k), or why it cannot be scored.
         let plans: Vec<Result<Plan>> = cs
             .iter()
-            .map(|c| {
-                c.validate(y, &self.x)
-                    .map_err(|e| BenchError::Invalid(format!("invalid correspondence: {e}")))?;
-                let pairs: Vec<&(SurfacePoint, SurfacePoint)> = match c.density {
-                    Density::Dense => sample
-                        .iter()
-                        .map(|&v| {
-                            c.pairs.get(v as usize).ok_or_else(|| {
-                                BenchError::Invalid(format!(
-                                    "sample vertex {v} beyond the dense map"
-                                ))
-                            })
-                        })
-                        .collect::<Result<_>>()?,
-                    Density::Sparse => c.pairs.iter().collect(),
-                };
-                Ok(pairs
-                    .iter()
-                    .map(|(p, x)| (labels[p.nearest_vertex(y).idx()], weights(&self.x, x)))
-                    .collect())
+            .map(|c| match c.density {
+                Density::Dense => self.plan(y, labels, c, Some(sample)),
+                Density::Sparse => self.plan(y, labels, c, None),
             })
             .collect();
         // One field per ground-truth vertex, reaching every x_k and sym(x_k).
@@ -507,9 +504,9 @@ impl Evaluator {
 
     fn finish(
         &self,
-        plan: &[(u32, [(u32, f64); 3])],
+        plan: &[Term],
         rows: &std::collections::HashMap<u32, &Vec<f32>>,
-    ) -> Result<(Score, Vec<f64>)> {
+    ) -> Result<ScoredPoints> {
         let mut direct = Vec::with_capacity(plan.len());
         let mut symmetric = Vec::with_capacity(plan.len());
         for (g, w) in plan {

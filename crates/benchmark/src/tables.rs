@@ -133,13 +133,7 @@ impl std::str::FromStr for Measure {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Measure::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<&str> = Measure::ALL.iter().map(|m| m.name()).collect();
-                format!("unknown measure `{s}` (expected {})", names.join(", "))
-            })
+        crate::by_name(s, &Measure::ALL, Measure::name, "measure")
     }
 }
 
@@ -358,39 +352,33 @@ impl Tables {
         }
     }
 
-    fn incomplete(&self) -> Vec<String> {
+    /// `method, class: note` for each class cell at strength <=5 that
+    /// `note` has something to say of.
+    fn cell_notes(&self, note: impl Fn(&Cell) -> Option<String>) -> Vec<String> {
         let titles = row_titles();
         let mut notes = Vec::new();
         for t in &self.methods {
-            for (r, row) in t.cells.iter().enumerate() {
-                let c = row[4];
-                if c.scored < c.expected && r < Class::ALL.len() {
-                    notes.push(format!(
-                        "{}, {}: {} of {} pairs scored",
-                        t.method, titles[r], c.scored, c.expected
-                    ));
+            for (r, row) in t.cells.iter().enumerate().take(Class::ALL.len()) {
+                if let Some(n) = note(&row[4]) {
+                    notes.push(format!("{}, {}: {n}", t.method, titles[r]));
                 }
             }
         }
         notes
     }
 
-    /// Cells (at strength <=5, class rows) with estimated pairs.
+    /// Cells missing some of their pairs.
+    fn incomplete(&self) -> Vec<String> {
+        self.cell_notes(|c| {
+            (c.scored < c.expected).then(|| format!("{} of {} pairs scored", c.scored, c.expected))
+        })
+    }
+
+    /// Cells with estimated pairs.
     fn estimates(&self) -> Vec<String> {
-        let titles = row_titles();
-        let mut notes = Vec::new();
-        for t in &self.methods {
-            for (r, row) in t.cells.iter().enumerate().take(Class::ALL.len()) {
-                let c = row[4];
-                if c.estimated > 0 {
-                    notes.push(format!(
-                        "{}, {}: {} of {} pairs estimated",
-                        t.method, titles[r], c.estimated, c.scored
-                    ));
-                }
-            }
-        }
-        notes
+        self.cell_notes(|c| {
+            (c.estimated > 0).then(|| format!("{} of {} pairs estimated", c.estimated, c.scored))
+        })
     }
 
     /// Scored pairs whose `D` is an estimate, over every method.
