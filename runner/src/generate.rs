@@ -305,7 +305,20 @@ pub fn render(a: &RenderArgs) -> Result<serde_json::Value> {
             .map(io::read_mesh)
             .collect::<mesh_core::Result<_>>()?,
     };
-    let refs: Vec<&TriMesh> = meshes.iter().collect();
-    crate::render::render_row(&refs, a.height.clamp(32, 4096), &a.out)?;
+    let Some(first) = meshes.first() else {
+        anyhow::bail!("nothing to draw: give mesh files or --creature");
+    };
+    let view = report::render::View::of_null(first, None);
+    let tan = [0.8, 0.68, 0.56];
+    let panels: Vec<report::render::Panel<'_>> = meshes
+        .iter()
+        .map(|m| report::render::Panel {
+            mesh: m,
+            colours: vec![tan; m.n_vertices()],
+            balls: vec![],
+            ball_radius: 0.0,
+        })
+        .collect();
+    report::render::render_row(&panels, &view, a.height.clamp(32, 4096)).save(&a.out)?;
     Ok(serde_json::json!({"out": a.out.display().to_string(), "meshes": meshes.len()}))
 }

@@ -5,7 +5,8 @@
 //! `geodesic` (distance fields from source vertices), `generate` (a SHREC'10
 //! style dataset from a null shape, a creature or the default set),
 //! `dataset-info` (what a dataset directory holds), `default-dataset`,
-//! `render`, `evaluate` (the error measure of one correspondence file) and
+//! `render`, `render-map` (the pictures of one map), `report` (the HTML
+//! report of a sweep), `evaluate` (the error measure of one correspondence file) and
 //! `match` (one method on one pair), `score` (a directory of maps computed
 //! elsewhere, as a sweep's records), `tables` (Tables 1-6 from stored records);
 //! without a subcommand, the sweep ([`sweep`]). Errors print one line to
@@ -14,7 +15,7 @@
 mod evaluate;
 mod generate;
 mod methods;
-mod render;
+mod report;
 mod sweep;
 
 use anyhow::{Context, Result};
@@ -94,6 +95,12 @@ enum Command {
     },
     /// Draw meshes (or a creature and its poses) side by side into a PNG.
     Render(generate::RenderArgs),
+    /// Draw one map: the null coloured by position, the target coloured
+    /// through the map and (with `--labels`) by each point's error, into a PNG.
+    RenderMap(report::RenderMapArgs),
+    /// The report of a sweep: Tables 1-6, error curves and a picture of
+    /// every map, in one offline HTML page.
+    Report(report::ReportArgs),
     /// Score a correspondence file against a pair's ground truth (the paper's
     /// error measure); print the JSON record.
     Evaluate(evaluate::EvaluateArgs),
@@ -273,6 +280,8 @@ fn main() -> ExitCode {
             Some(serde_json::json!({"dir": dir.display().to_string(), "generated": made}))
         }),
         Command::Render(args) => generate::render(args).map(Some),
+        Command::RenderMap(args) => report::render_map(args).map(Some),
+        Command::Report(args) => report::report(args).map(Some),
         Command::Evaluate(args) => evaluate::run(args).map(Some),
         Command::Match(args) => methods::run(args),
         Command::Score(args) => sweep::score(args).map(|()| None),

@@ -73,6 +73,10 @@ pub struct SweepArgs {
     /// Skip the (method, pair) runs already recorded in the output directory.
     #[arg(long)]
     pub resume: bool,
+    /// Do not keep each run's map and per-point errors (`maps/`, `errors/`:
+    /// what `runner report` draws).
+    #[arg(long)]
+    pub no_maps: bool,
     /// Seconds a method may take on one pair before it is recorded as timed out.
     #[arg(long)]
     pub pair_timeout: Option<f64>,
@@ -206,6 +210,7 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
         geodesics: a.geodesics,
         pairs_at_once: a.pairs_at_once,
         resume: a.resume,
+        keep_maps: !a.no_maps,
         ..Settings::default()
     };
     let progress = Progress(progress_bar(a.quiet));
@@ -343,7 +348,13 @@ pub fn score(a: &ScoreArgs) -> Result<()> {
     // be counted as this one's; they are removed.
     for k in &keys {
         if !maps.has(&k.stem()) {
-            let _ = std::fs::remove_file(store.record_path(&a.name, &k.stem()));
+            for stale in [
+                store.record_path(&a.name, &k.stem()),
+                store.map_path(&a.name, &k.stem()),
+                store.errors_path(&a.name, &k.stem()),
+            ] {
+                let _ = std::fs::remove_file(stale);
+            }
         }
     }
     Sweep::new(&data, &methods, keys)

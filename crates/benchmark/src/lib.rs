@@ -32,7 +32,7 @@ pub mod timing;
 
 pub use error::{BenchError, Result};
 pub use fields::FieldCache;
-pub use measure::{EvalSamples, Evaluation, Evaluator, Score};
+pub use measure::{EvalSamples, Evaluation, Evaluator, PointErrors, Score};
 pub use tables::{Record, Status, Tables};
 
 /// The one of `all` whose `name` is `s`; otherwise an error naming `what`

@@ -109,6 +109,38 @@ pub struct Score {
     pub evaluation: Option<Evaluation>,
 }
 
+/// The error of each point of a scored correspondence, in the order of its
+/// pairs (a dense map's: `Y`'s vertices): the geodesic distance on `X` from
+/// the point's image to its ground truth, in the reading the score chose
+/// (direct or symmetric). `NaN` where the measure did not read the point (a
+/// sampled or estimated score).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointErrors(pub Vec<f32>);
+
+impl PointErrors {
+    /// Every point read, `errors[k]` the `k`-th.
+    fn every(errors: &[f64]) -> Self {
+        Self(errors.iter().map(|&e| e as f32).collect())
+    }
+
+    /// `len` points, of which those in `sample` were read (`errors[i]` is
+    /// point `sample[i]`'s).
+    fn at(len: usize, sample: &[u32], errors: &[f64]) -> Self {
+        let mut all = vec![f32::NAN; len];
+        for (&p, &e) in sample.iter().zip(errors) {
+            if let Some(slot) = all.get_mut(p as usize) {
+                *slot = e as f32;
+            }
+        }
+        Self(all)
+    }
+
+    /// Points read.
+    pub fn read(&self) -> usize {
+        self.0.iter().filter(|e| !e.is_nan()).count()
+    }
+}
+
 /// How a score was obtained.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
@@ -302,8 +334,24 @@ impl Evaluator {
         cs: &[&Correspondence],
         how: EvalSamples,
     ) -> Result<Vec<Result<Score>>> {
+        Ok(self
+            .score_pair_with_errors(y, labels, cs, how)?
+            .into_iter()
+            .map(|r| r.map(|(s, _)| s))
+            .collect())
+    }
+
+    /// [`Evaluator::score_pair`], each score with its [`PointErrors`].
+    pub fn score_pair_with_errors(
+        &self,
+        y: &TriMesh,
+        labels: &[u32],
+        cs: &[&Correspondence],
+        how: EvalSamples,
+    ) -> Result<Vec<Result<(Score, PointErrors)>>> {
         self.check_labels(y, labels)?;
-        let mut out: Vec<Option<Result<Score>>> = (0..cs.len()).map(|_| None).collect();
+        let mut out: Vec<Option<Result<(Score, PointErrors)>>> =
+            (0..cs.len()).map(|_| None).collect();
         // Sparse maps, and dense ones under a sample count, share the cache.
         let via_cache: Vec<usize> = (0..cs.len())
             .filter(|&i| cs[i].density == Density::Sparse || how != EvalSamples::All)
@@ -315,8 +363,13 @@ impl Evaluator {
                 .iter()
                 .zip(self.score_sampled(y, labels, &group, &sample)?)
             {
-                out[i] = Some(r.map(|(mut s, _)| {
-                    s.evaluation = Some(match cs[i].density {
+                let c = cs[i];
+                out[i] = Some(r.map(|(mut s, errors)| {
+                    let errors = match c.density {
+                        Density::Sparse => PointErrors::every(&errors),
+                        Density::Dense => PointErrors::at(c.pairs.len(), &sample, &errors),
+                    };
+                    s.evaluation = Some(match c.density {
                         Density::Sparse => Evaluation::Exact {
                             other_bounded: false,
                             fields: 0,
@@ -325,7 +378,7 @@ impl Evaluator {
                         },
                         Density::Dense => Evaluation::Sampled { samples: s.m },
                     });
-                    s
+                    (s, errors)
                 }));
             }
         }
@@ -338,7 +391,12 @@ impl Evaluator {
     }
 
     /// One dense map, every vertex, or its fallback estimate.
-    fn score_exact(&self, y: &TriMesh, labels: &[u32], c: &Correspondence) -> Result<Score> {
+    fn score_exact(
+        &self,
+        y: &TriMesh,
+        labels: &[u32],
+        c: &Correspondence,
+    ) -> Result<(Score, PointErrors)> {
         let terms = self.plan(y, labels, c, None)?;
         let engine = self.fields.engine();
         let start = std::time::Instant::now();
@@ -356,13 +414,14 @@ impl Evaluator {
                     work: over.work,
                     seconds: start.elapsed().as_secs_f64(),
                 });
-                Ok(s)
+                let errors = PointErrors::at(c.pairs.len(), &sample, &chosen);
+                Ok((s, errors))
             }
         }
     }
 
     /// The score of exact readings that took `seconds`.
-    fn exact_score(&self, r: ExactReadings, seconds: f64) -> Score {
+    fn exact_score(&self, r: ExactReadings, seconds: f64) -> (Score, PointErrors) {
         let m = r.first.errors.len();
         let (chosen, first_chosen, other_sum, other_bounded) = match &r.second {
             Second::Complete(second) if second.sum < r.first.sum => {
@@ -382,7 +441,7 @@ impl Evaluator {
         let d = chosen.sum / m as f64;
         let curve = self.curve(&chosen.errors);
         let (d_diameter, auc_010, auc_025) = self.readings(d, &curve);
-        Score {
+        let score = Score {
             d,
             d_normalized: d / self.size,
             d_diameter,
@@ -400,7 +459,8 @@ impl Evaluator {
                 seconds,
             }),
             geodesics: Some(self.fields.engine().method().name().to_string()),
-        }
+        };
+        (score, PointErrors::every(&chosen.errors))
     }
 
     /// The cumulative curve of per-point errors.

@@ -109,7 +109,8 @@ impl Measure {
         self == Measure::Auc
     }
 
-    fn decimals(self) -> usize {
+    /// Digits the tables print.
+    pub fn decimals(self) -> usize {
         match self {
             Measure::D => 2,
             Measure::DSqrtArea | Measure::DDiameter => 4,
@@ -117,7 +118,8 @@ impl Measure {
         }
     }
 
-    fn title(self) -> &'static str {
+    /// What a cell's mean is, in words.
+    pub fn title(self) -> &'static str {
         match self {
             Measure::D => "mean geodesic error D",
             Measure::DSqrtArea => "mean D / sqrt(area of X)",
@@ -176,7 +178,9 @@ impl Cell {
         auc_025: None,
     };
 
-    fn text(&self, decimals: usize) -> String {
+    /// The cell as the tables print it: the mean with `decimals` digits,
+    /// `*` if pairs are missing, `~` if some are estimated, `-` if empty.
+    pub fn text(&self, decimals: usize) -> String {
         let Some(m) = self.mean else {
             return "-".into();
         };
@@ -209,9 +213,10 @@ pub fn row_titles() -> Vec<&'static str> {
         .collect()
 }
 
-const COLUMNS: [&str; 5] = ["1", "<=2", "<=3", "<=4", "<=5"];
+/// Column titles of Tables 1-5.
+pub const COLUMNS: [&str; 5] = ["1", "<=2", "<=3", "<=4", "<=5"];
 /// Columns of Table 6, as indices into the strength columns.
-const WINNER_COLUMNS: [usize; 3] = [0, 2, 4];
+pub const WINNER_COLUMNS: [usize; 3] = [0, 2, 4];
 
 /// Tables 1-6 of a sweep.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

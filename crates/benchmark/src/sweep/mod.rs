@@ -76,6 +76,9 @@ pub struct Settings {
     pub pairs_at_once: usize,
     /// Skip the runs already recorded in the store.
     pub resume: bool,
+    /// Keep each scored run's map and per-point errors in the store (what
+    /// the report draws).
+    pub keep_maps: bool,
 }
 
 impl Default for Settings {
@@ -86,6 +89,7 @@ impl Default for Settings {
             field_budget: DEFAULT_BUDGET,
             pairs_at_once: 2,
             resume: false,
+            keep_maps: true,
         }
     }
 }
@@ -347,17 +351,24 @@ impl<'a> Sweep<'a> {
             .filter_map(|(_, r, _)| r.as_ref().ok())
             .collect();
         // An evaluation that cannot run at all fails each method's run.
-        let (mut scores, eval_error) =
-            match evaluator.score_pair(&pair.mesh, &pair.labels, &ok, self.settings.eval_samples) {
-                Ok(v) => (v.into_iter(), None),
-                Err(e) => (Vec::new().into_iter(), Some(e.to_string())),
-            };
+        let (mut scores, eval_error) = match evaluator.score_pair_with_errors(
+            &pair.mesh,
+            &pair.labels,
+            &ok,
+            self.settings.eval_samples,
+        ) {
+            Ok(v) => (v.into_iter(), None),
+            Err(e) => (Vec::new().into_iter(), Some(e.to_string())),
+        };
         for (i, r, secs) in outcomes {
             let mut rec = self.record(i, key, Status::Failed, None);
             rec.seconds = secs;
             match r {
                 Ok(c) => match scores.next() {
-                    Some(Ok(s)) => {
+                    Some(Ok((s, errors))) => {
+                        if let Some(store) = self.store.filter(|_| self.settings.keep_maps) {
+                            store.write_map(&rec.method, &rec.pair, &c, &errors)?;
+                        }
                         rec.status = Status::Ok;
                         rec.score = Some(s);
                         rec.diagnostics = c.diagnostics;

@@ -1,12 +1,17 @@
 //! A sweep's output directory: `sweep.json` (the plan), one record per
-//! (method, pair) under `records/METHOD/PAIR.json`, and Tables 1-6 in four
-//! formats. Every file is replaced atomically, so an interrupted sweep leaves
-//! whole records only.
+//! (method, pair) under `records/METHOD/PAIR.json`, the map each scored run
+//! returned (`maps/METHOD/PAIR.map`, readable by `runner evaluate` and
+//! `runner score`) with its per-point errors (`errors/METHOD/PAIR.txt`), and
+//! Tables 1-6 in four formats. Every file is replaced atomically, so an
+//! interrupted sweep leaves whole files only; a run's map is written before
+//! its record.
 
 use crate::error::{BenchError, Result};
+use crate::mapfile;
+use crate::measure::PointErrors;
 use crate::tables::{Measure, Record, Status, Tables};
 use dataset::PairKey;
-use mesh_core::MeshError;
+use mesh_core::{Correspondence, MeshError};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -75,6 +80,77 @@ impl RecordStore {
             .join("records")
             .join(method)
             .join(format!("{pair}.json"))
+    }
+
+    /// Where the map of `(method, pair)` lives.
+    pub fn map_path(&self, method: &str, pair: &str) -> PathBuf {
+        self.dir
+            .join("maps")
+            .join(method)
+            .join(format!("{pair}.map"))
+    }
+
+    /// Where the per-point errors of `(method, pair)` live.
+    pub fn errors_path(&self, method: &str, pair: &str) -> PathBuf {
+        self.dir
+            .join("errors")
+            .join(method)
+            .join(format!("{pair}.txt"))
+    }
+
+    /// Store the map `c` of `(method, pair)` and its per-point errors.
+    pub fn write_map(
+        &self,
+        method: &str,
+        pair: &str,
+        c: &Correspondence,
+        errors: &PointErrors,
+    ) -> Result<()> {
+        let map = self.map_path(method, pair);
+        let errs = self.errors_path(method, pair);
+        for dir in [map.parent(), errs.parent()].into_iter().flatten() {
+            std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+        }
+        mapfile::save_correspondence(c, &map)?;
+        mesh_core::io::write_atomically(&errs, |w| {
+            use std::io::Write;
+            writeln!(
+                w,
+                "# per point of {method}/{pair}.map: geodesic distance on X to its ground truth (nan: not read)"
+            )?;
+            for e in &errors.0 {
+                writeln!(w, "{e}")?;
+            }
+            Ok(())
+        })?;
+        Ok(())
+    }
+
+    /// The stored map of `(method, pair)` and its per-point errors, `None`
+    /// if the sweep kept none.
+    pub fn read_map(
+        &self,
+        method: &str,
+        pair: &str,
+    ) -> Result<Option<(Correspondence, PointErrors)>> {
+        let map = self.map_path(method, pair);
+        if !map.exists() {
+            return Ok(None);
+        }
+        let c = mapfile::read_correspondence(&map, None)?;
+        let errors = read_errors(&self.errors_path(method, pair))?;
+        if errors.0.len() != c.pairs.len() {
+            return Err(BenchError::Parse {
+                path: self.errors_path(method, pair),
+                line: 0,
+                reason: format!(
+                    "{} errors for the {} points of its map",
+                    errors.0.len(),
+                    c.pairs.len()
+                ),
+            });
+        }
+        Ok(Some((c, errors)))
     }
 
     /// The record of `(method, pair)`, if one is stored and readable.
@@ -154,6 +230,25 @@ impl RecordStore {
         }
         Ok(())
     }
+}
+
+/// A per-point errors file: one number (or `nan`) per line, `#` comments.
+fn read_errors(path: &Path) -> Result<PointErrors> {
+    let text = std::fs::read_to_string(path).map_err(io_error(path))?;
+    let mut errors = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let e: f32 = line.parse().map_err(|_| BenchError::Parse {
+            path: path.to_path_buf(),
+            line: i + 1,
+            reason: format!("`{line}` is not a number"),
+        })?;
+        errors.push(e);
+    }
+    Ok(PointErrors(errors))
 }
 
 /// Write `value` as pretty JSON to `path` (atomically, directories created).
