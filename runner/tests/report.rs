@@ -90,6 +90,9 @@ fn the_report_parses_resolves_and_shows_every_run_with_its_curves() {
     assert_eq!(summary["html_bytes"].as_u64().unwrap(), text.len() as u64);
     let doc = scraper::Html::parse_document(&text);
     assert!(doc.errors.is_empty(), "{:?}", doc.errors);
+    // The parser does report what is wrong: a stray end tag.
+    let broken = scraper::Html::parse_document("<!DOCTYPE html><p>a</div>");
+    assert!(!broken.errors.is_empty());
     let select = |css: &str| scraper::Selector::parse(css).unwrap();
 
     // Every picture and link resolves: inline PNGs decode, files exist,
