@@ -115,7 +115,9 @@ fn the_report_parses_resolves_and_shows_every_run_with_its_curves() {
         let href = a.value().attr("href").unwrap();
         if let Some(id) = href.strip_prefix('#') {
             assert!(
-                doc.select(&select(&format!("[id=\"{id}\"]"))).next().is_some(),
+                doc.select(&select(&format!("[id=\"{id}\"]")))
+                    .next()
+                    .is_some(),
                 "{href}"
             );
         } else {
@@ -158,7 +160,10 @@ fn the_report_parses_resolves_and_shows_every_run_with_its_curves() {
         .unwrap()
         .text()
         .collect::<String>();
-    assert!(message.contains("0001.holes.3.map:1: expected a vertex id"), "{message}");
+    assert!(
+        message.contains("0001.holes.3.map:1: expected a vertex id"),
+        "{message}"
+    );
 
     // The worst pair of a cell comes first.
     let holes: Vec<&str> = doc
@@ -212,7 +217,12 @@ fn the_colour_transfer_of_the_ground_truth_gives_each_vertex_its_true_colour() {
         assert_eq!(painting.vertices.len(), pair.mesh.n_vertices());
         for (y, colour) in painting.vertices.iter().enumerate() {
             let x = VertexId(pair.labels[y]);
-            assert_eq!(*colour, colouring.at(null.position(x)), "{} {y}", entry.key.stem());
+            assert_eq!(
+                *colour,
+                colouring.at(null.position(x)),
+                "{} {y}",
+                entry.key.stem()
+            );
             checked += 1;
         }
     }
