@@ -156,7 +156,7 @@ fn the_report_parses_resolves_and_shows_every_run_with_its_curves() {
     );
     let message = doc
         .select(&select("#failures tr[data-run=\"truth/0001.holes.3\"] td"))
-        .last()
+        .next_back()
         .unwrap()
         .text()
         .collect::<String>();
