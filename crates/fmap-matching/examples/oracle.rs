@@ -6,27 +6,29 @@
 //! dense map does with its own `C`. Each pair is scored with the paper's
 //! measure next to fm's own result.
 //!
-//!     cargo run --release -p fmap-matching --example oracle -- ../shared/data/shrec10 [K]
+//!     cargo run --release -p fmap-matching --example oracle -- ../shared/data/shrec10 [K] [RINGS] [oracle]
 
 #![allow(clippy::unwrap_used)] // an example: a failure ends it
 
 use benchmark::EvalSamples;
 use dataset::{Class, Dataset, PairKey};
 use faer::Mat;
-use fmap_matching::{FmMatcher, FmParams, zoomout};
-use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape};
+use fmap_matching::{FmMatcher, FmParams, precise, zoomout};
+use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape, SurfacePoint, VertexId};
 use std::collections::HashMap;
 use std::sync::Arc;
 
-/// The nearest-neighbour map of the ground truth's functional map.
+/// The nearest-neighbour map of the ground truth's functional map, and with
+/// `rings > 0` its vertex-to-point refinement ([`fmap_matching::precise`]).
 struct Oracle {
     fm: FmMatcher,
     labels: HashMap<String, Vec<u32>>,
+    rings: usize,
 }
 
 impl Matcher for Oracle {
     fn name(&self) -> &str {
-        "oracle"
+        if self.rings == 0 { "oracle" } else { "oracle-precise" }
     }
 
     fn density(&self) -> Density {
@@ -47,7 +49,29 @@ impl Matcher for Oracle {
         let c = weighted.transpose() * &pulled;
         let carried = px.subcols(0, k) * c.transpose();
         let map = zoomout::nearest_rows(py.subcols(0, k), carried.as_ref());
-        Ok(Correspondence::dense(&map))
+        if self.rings == 0 {
+            return Ok(Correspondence::dense(&map));
+        }
+        let rows = |m: faer::MatRef<'_, f64>| -> Vec<f64> {
+            (0..m.nrows())
+                .flat_map(|i| (0..k).map(move |j| m[(i, j)]))
+                .collect()
+        };
+        let q = rows(carried.as_ref());
+        let p = rows(py.subcols(0, k));
+        let surface = precise::EmbeddedSurface::new(null.mesh(), &q, k);
+        let topo = null.topology()?;
+        let points = precise::precise_map(&surface, &topo, &p, &map, self.rings);
+        Ok(Correspondence {
+            pairs: points
+                .into_iter()
+                .enumerate()
+                .map(|(v, x)| (SurfacePoint::Vertex(VertexId(v as u32)), x))
+                .collect(),
+            density: Density::Dense,
+            diagnostics: vec![],
+            reported_seconds: None,
+        })
     }
 }
 
@@ -67,31 +91,67 @@ fn main() {
             labels.insert(pair.stem(), d.load(&pair).unwrap().labels);
         }
     }
+    let rings: usize = args.next().map_or(2, |s| s.parse().unwrap());
     let params = FmParams {
         k_max: k,
         ..FmParams::default()
     };
     let fm = FmMatcher::new(params).unwrap();
-    let oracle = Oracle {
+    let fm_precise = FmMatcher::new(FmParams {
+        precise_rings: rings,
+        ..params
+    })
+    .unwrap();
+    let oracle = |rings| Oracle {
         fm: fm.clone(),
-        labels,
+        labels: labels.clone(),
+        rings,
     };
-    let methods: [Arc<dyn Matcher>; 2] = [Arc::new(fm), Arc::new(oracle)];
+    let methods: [Arc<dyn Matcher>; 4] = [
+        Arc::new(fm.clone()),
+        Arc::new(fm_precise),
+        Arc::new(oracle(0)),
+        Arc::new(oracle(rings)),
+    ];
+    // `oracle` as a third argument: the true C's nearest neighbours alone.
+    if args.next().as_deref() == Some("oracle") {
+        let only = [methods[2].clone()];
+        let scores =
+            benchmark::real::isometry_pairs(&dir, &only, EvalSamples::All, |_, _| false).unwrap();
+        println!("| pair | nearest neighbours of the true C, K = {k} |\n|---|---|");
+        for s in &scores {
+            println!("| {} | {:.2} |", s.pair.stem(), s.d);
+        }
+        let mean = scores.iter().map(|s| s.d).sum::<f64>() / scores.len() as f64;
+        println!("| average | {mean:.2} |");
+        return;
+    }
     let scores =
         benchmark::real::isometry_pairs(&dir, &methods, EvalSamples::All, |_, _| false).unwrap();
-    println!("| pair | fm, K = {k} | nearest neighbours of the true C |");
-    println!("|---|---|---|");
-    let mut sums = [0.0; 2];
-    for pair in scores.chunks(2) {
+    println!(
+        "| pair | fm, K = {k} | fm, precise ({rings} rings) | nearest neighbours of the true C | precise map of the true C |"
+    );
+    println!("|---|---|---|---|---|");
+    let mut sums = [0.0; 4];
+    for pair in scores.chunks(4) {
         println!(
-            "| {} | {:.2} | {:.2} |",
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2} |",
             pair[0].pair.stem(),
             pair[0].d,
-            pair[1].d
+            pair[1].d,
+            pair[2].d,
+            pair[3].d
         );
-        sums[0] += pair[0].d;
-        sums[1] += pair[1].d;
+        for i in 0..4 {
+            sums[i] += pair[i].d;
+        }
     }
-    let n = (scores.len() / 2) as f64;
-    println!("| average | {:.2} | {:.2} |", sums[0] / n, sums[1] / n);
+    let n = (scores.len() / 4) as f64;
+    println!(
+        "| average | {:.2} | {:.2} | {:.2} | {:.2} |",
+        sums[0] / n,
+        sums[1] / n,
+        sums[2] / n,
+        sums[3] / n
+    );
 }

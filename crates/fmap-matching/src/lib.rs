@@ -60,10 +60,12 @@
 //! vertex (the vertices within the window; the `candidates_per_vertex`
 //! diagnostic). Memory `O(N K + S^2)`.
 
+pub mod coupled;
 pub mod dense;
 pub mod fit;
 pub mod outliers;
 pub mod params;
+pub mod precise;
 pub mod spectral;
 pub mod zoomout;
 
@@ -72,7 +74,7 @@ pub use params::FmParams;
 use faer::Mat;
 use mesh_core::alignment::hypotheses;
 use mesh_core::sampling::{Euclidean, farthest_point_sampling};
-use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape};
+use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape, SurfacePoint, VertexId};
 use rayon::prelude::*;
 use spectral::Spectral;
 use std::sync::Arc;
@@ -341,6 +343,57 @@ impl FmMatcher {
             map: it.map,
         })
     }
+    /// The coupled two-way refinement ([`coupled`]) from the first dense
+    /// map `t21` and `C12 = c`: `T21`, `C12` and the energies.
+    fn coupled(
+        &self,
+        x: &Prepared,
+        y: &Prepared,
+        t21: Vec<u32>,
+        c12: Mat<f64>,
+    ) -> Result<(Vec<u32>, Mat<f64>, Vec<f64>), MatchError> {
+        let p = &self.params;
+        let k = c12.nrows();
+        let normalized = |values: &[f64]| -> Vec<f64> {
+            let top = values[k - 1].max(1e-300);
+            values[..k].iter().map(|v| v / top).collect()
+        };
+        fn side<'a>(s: &'a Prepared, lambda: Vec<f64>) -> coupled::ShapeBasis<'a> {
+            coupled::ShapeBasis {
+                phi: s.spectral.phi.as_ref(),
+                mass: &s.spectral.mass,
+                lambda,
+                windows: dense::Windows {
+                    cell: &s.cell,
+                    members: &s.members,
+                    hoods: &s.hoods,
+                },
+            }
+        }
+        let xs = side(x, normalized(&x.spectral.values));
+        let ys = side(y, normalized(&y.spectral.values));
+        // The first map from X to Y: each subsample point of X to the
+        // subsample point of Y nearest in ZoomOut's reading with C21 = C12^T.
+        let carried_y = y.phi_sample.subcols(0, k) * &c12;
+        let sub12 = zoomout::nearest_rows(x.phi_sample.subcols(0, k), carried_y.as_ref());
+        let t12: Vec<u32> = (0..x.cell.len())
+            .map(|v| y.sample[sub12[x.cell[v] as usize] as usize])
+            .collect();
+        let state = coupled::State {
+            c21: c12.transpose().to_owned(),
+            c12,
+            t21,
+            t12,
+        };
+        let weights = coupled::Weights {
+            orthogonality: 1.0,
+            bijectivity: p.w_bijectivity,
+            properness: p.w_properness,
+            laplacian: p.w_commutativity,
+        };
+        let (s, energies) = coupled::refine(&xs, &ys, state, &weights, p.coupled_rounds)?;
+        Ok((s.t21, s.c12, energies))
+    }
 }
 
 impl Matcher for FmMatcher {
@@ -361,6 +414,7 @@ impl Matcher for FmMatcher {
             mut c,
             map: sub_map,
         } = self.functional_map(null, target)?;
+        let p = &self.params;
         let x = self.prepared(null)?;
         let y = self.prepared(target)?;
         let k = c.nrows();
@@ -370,9 +424,6 @@ impl Matcher for FmMatcher {
         let mut map: Vec<u32> = (0..ny)
             .map(|v| x.sample[sub_map[y.cell[v] as usize] as usize])
             .collect();
-        // Dense rounds: nearest neighbours among the cells around the current
-        // image, then C from the whole map with the mass (the pull-back
-        // C = Phi_Y^T M_Y Phi_X[T]).
         // Y's embedding by rows (contiguous), once.
         let py = rows_of(y.spectral.phi.subcols(0, k));
         let windows = dense::Windows {
@@ -380,26 +431,57 @@ impl Matcher for FmMatcher {
             members: &x.members,
             hoods: &x.hoods,
         };
-        let weighted = Mat::from_fn(ny, k, |v, i| y.spectral.phi[(v, i)] * y.spectral.mass[v]);
-        let (mut candidates, mut rounds) = (0.0, 0);
-        for round in 0..=self.params.dense_rounds {
-            // X's embedding carried by C^T, Y's as it is (see `zoomout`).
-            let q = rows_of((px.subcols(0, k) * c.transpose()).as_ref());
-            let (next, searched) = dense::nearest_in_windows(&py, &q, k, &map, &windows);
-            candidates = searched;
-            rounds = round;
-            let settled = next == map;
-            map = next;
-            if settled || round == self.params.dense_rounds {
-                break;
+        let mut diagnostics = Vec::new();
+        if p.coupled_rounds == 0 {
+            // Dense rounds: nearest neighbours among the cells around the
+            // current image, then C from the whole map with the mass (the
+            // pull-back C = Phi_Y^T M_Y Phi_X[T]).
+            let weighted =
+                Mat::from_fn(ny, k, |v, i| y.spectral.phi[(v, i)] * y.spectral.mass[v]);
+            for round in 0..=p.dense_rounds {
+                // X's embedding carried by C^T, Y's as it is (see `zoomout`).
+                let q = rows_of((px.subcols(0, k) * c.transpose()).as_ref());
+                let (next, searched) = dense::nearest_in_windows(&py, &q, k, &map, &windows);
+                let settled = next == map;
+                map = next;
+                if settled || round == p.dense_rounds {
+                    diagnostics.push(("dense_rounds", round as f64));
+                    diagnostics.push(("candidates_per_vertex", searched));
+                    break;
+                }
+                let pulled = Mat::from_fn(ny, k, |v, j| px[(map[v] as usize, j)]);
+                c = weighted.transpose() * &pulled;
             }
-            // The pull-back C = Phi_Y^T M_Y Phi_X[T].
-            let pulled = Mat::from_fn(ny, k, |v, j| px[(map[v] as usize, j)]);
-            c = weighted.transpose() * &pulled;
+        } else {
+            let (t21, c12, energies) = self.coupled(&x, &y, map, c)?;
+            map = t21;
+            c = c12;
+            diagnostics.push(("coupled_rounds", (energies.len() - 1) as f64));
+            diagnostics.push(("coupled_energy_start", energies[0]));
+            diagnostics.push(("coupled_energy_end", energies[energies.len() - 1]));
         }
-        Ok(Correspondence::dense(&map)
-            .with_diagnostic("dense_rounds", rounds as f64)
-            .with_diagnostic("candidates_per_vertex", candidates)
+        let mut out = if p.precise_rings > 0 {
+            let q = rows_of((px.subcols(0, k) * c.transpose()).as_ref());
+            let surface = precise::EmbeddedSurface::new(null.mesh(), &q, k);
+            let topo = null.topology()?;
+            let points = precise::precise_map(&surface, &topo, &py, &map, p.precise_rings);
+            Correspondence {
+                pairs: points
+                    .into_iter()
+                    .enumerate()
+                    .map(|(v, p)| (SurfacePoint::Vertex(VertexId(v as u32)), p))
+                    .collect(),
+                density: Density::Dense,
+                diagnostics: vec![],
+                reported_seconds: None,
+            }
+        } else {
+            Correspondence::dense(&map)
+        };
+        for (name, value) in diagnostics {
+            out = out.with_diagnostic(name, value);
+        }
+        Ok(out
             .with_diagnostic("spikes_x", x.spikes as f64)
             .with_diagnostic("spikes_y", y.spikes as f64))
     }

@@ -58,6 +58,21 @@ pub struct FmParams {
     /// vertex of two of david's, spikes of shot noise above 4.6). Infinity
     /// turns it off.
     pub spike_ratio: f64,
+    /// Vertex-to-point map at the end ([`crate::precise`]): each vertex of Y
+    /// to the closest point of X's embedded triangles within this many
+    /// vertex rings of its vertex image (default 0: off, vertex to vertex).
+    pub precise_rings: usize,
+    /// Rounds of the coupled two-way refinement on the whole meshes
+    /// ([`crate::coupled`]) instead of the dense ZoomOut rounds (default 0:
+    /// the dense rounds).
+    pub coupled_rounds: usize,
+    /// Weight of the coupled refinement's bijectivity term (orthogonality
+    /// weighs 1; default 1).
+    pub w_bijectivity: f64,
+    /// Weight of its properness term (default 1).
+    pub w_properness: f64,
+    /// Weight of its Laplacian commutativity term (default 1).
+    pub w_commutativity: f64,
 }
 
 impl Default for FmParams {
@@ -80,6 +95,11 @@ impl Default for FmParams {
             dense_rounds: 3,
             search_radius: 0.5,
             spike_ratio: 4.0,
+            precise_rings: 0,
+            coupled_rounds: 0,
+            w_bijectivity: 1.0,
+            w_properness: 1.0,
+            w_commutativity: 1.0,
         }
     }
 }
@@ -127,6 +147,9 @@ impl FmParams {
             ("w_lap", self.w_lap),
             ("w_comm", self.w_comm),
             ("w_orient", self.w_orient),
+            ("w_bijectivity", self.w_bijectivity),
+            ("w_properness", self.w_properness),
+            ("w_commutativity", self.w_commutativity),
         ] {
             if !(w >= 0.0 && w.is_finite()) {
                 return bad(name, format!("must be finite and >= 0, got {w}"));
@@ -142,6 +165,12 @@ impl FmParams {
             return bad(
                 "spike_ratio",
                 format!("must be > 0 (infinity: off), got {}", self.spike_ratio),
+            );
+        }
+        if self.precise_rings > 4 {
+            return bad(
+                "precise_rings",
+                format!("must lie in 0..=4, got {}", self.precise_rings),
             );
         }
         if self.subsample < 10 {
