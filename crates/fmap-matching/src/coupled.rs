@@ -268,6 +268,22 @@ pub fn sylvester(p: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>) -> Result<Mat<f64>, M
     Ok(u * t * v.transpose())
 }
 
+/// How the functional maps follow the point maps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CStep {
+    /// The exact minimizer of `E` (the Sylvester solution).
+    Exact,
+    /// The pull-backs of the point maps (`C12 = Phi_Y^T M_Y Phi_X[T21]`,
+    /// `C21` likewise), as Ren et al. keep them: `E` is then not
+    /// guaranteed to fall.
+    PullBack,
+}
+
+/// The pull-back `Phi_from^T M_from Phi_to[t]`.
+fn pull_back(from: &ShapeBasis<'_>, to: &ShapeBasis<'_>, t: &[u32], k: usize) -> Mat<f64> {
+    weighted_cross(from.phi.subcols(0, k), from.mass, to.phi.subcols(0, k), t)
+}
+
 /// `rounds` rounds of the map steps (both directions) then the `C` steps;
 /// the state and `E` at the start and after each round.
 pub fn refine(
@@ -276,6 +292,7 @@ pub fn refine(
     mut s: State,
     w: &Weights,
     rounds: usize,
+    c_step_kind: CStep,
 ) -> Result<(State, Vec<f64>), MatchError> {
     let k = s.c12.nrows();
     let mut energies = vec![energy(x, y, &s, w)];
@@ -286,8 +303,16 @@ pub fn refine(
         );
         s.t21 = t21;
         s.t12 = t12;
-        s.c12 = c_step(y, x, &s.t21, &s.t12, k, w)?;
-        s.c21 = c_step(x, y, &s.t12, &s.t21, k, w)?;
+        match c_step_kind {
+            CStep::Exact => {
+                s.c12 = c_step(y, x, &s.t21, &s.t12, k, w)?;
+                s.c21 = c_step(x, y, &s.t12, &s.t21, k, w)?;
+            }
+            CStep::PullBack => {
+                s.c12 = pull_back(y, x, &s.t21, k);
+                s.c21 = pull_back(x, y, &s.t12, k);
+            }
+        }
         energies.push(energy(x, y, &s, w));
     }
     Ok((s, energies))
@@ -363,7 +388,7 @@ mod tests {
             properness: 1.0,
             laplacian: 1.0,
         };
-        let (out, energies) = refine(&xs, &ys, state, &w, 6).unwrap();
+        let (out, energies) = refine(&xs, &ys, state, &w, 6, CStep::Exact).unwrap();
         for e in energies.windows(2) {
             assert!(e[1] <= e[0] * (1.0 + 1e-12), "{energies:?}");
         }

@@ -391,7 +391,12 @@ impl FmMatcher {
             properness: p.w_properness,
             laplacian: p.w_commutativity,
         };
-        let (s, energies) = coupled::refine(&xs, &ys, state, &weights, p.coupled_rounds)?;
+        let c_step = if p.coupled_pull_back {
+            coupled::CStep::PullBack
+        } else {
+            coupled::CStep::Exact
+        };
+        let (s, energies) = coupled::refine(&xs, &ys, state, &weights, p.coupled_rounds, c_step)?;
         Ok((s.t21, s.c12, energies))
     }
 }

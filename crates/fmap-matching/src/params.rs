@@ -73,6 +73,9 @@ pub struct FmParams {
     pub w_properness: f64,
     /// Weight of its Laplacian commutativity term (default 1).
     pub w_commutativity: f64,
+    /// The coupled refinement's functional maps as the pull-backs of its
+    /// point maps rather than the energy's minimizers (default off).
+    pub coupled_pull_back: bool,
 }
 
 impl Default for FmParams {
@@ -100,6 +103,7 @@ impl Default for FmParams {
             w_bijectivity: 1.0,
             w_properness: 1.0,
             w_commutativity: 1.0,
+            coupled_pull_back: false,
         }
     }
 }
