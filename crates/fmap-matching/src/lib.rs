@@ -337,7 +337,12 @@ impl FmMatcher {
         let (_, it) = best.ok_or_else(|| MatchError::Failed {
             reason: "no sign hypothesis".into(),
         })?;
-        let it = it.grow(px, py, k, p.step)?;
+        let zoom_to = if p.subsample_k_max == 0 {
+            k
+        } else {
+            p.subsample_k_max.clamp(select, k)
+        };
+        let it = it.grow(px, py, zoom_to, p.step)?;
         Ok(MapEstimate {
             c: it.c,
             map: it.map,
@@ -429,8 +434,6 @@ impl Matcher for FmMatcher {
         let mut map: Vec<u32> = (0..ny)
             .map(|v| x.sample[sub_map[y.cell[v] as usize] as usize])
             .collect();
-        // Y's embedding by rows (contiguous), once.
-        let py = rows_of(y.spectral.phi.subcols(0, k));
         let windows = dense::Windows {
             cell: &x.cell,
             members: &x.members,
@@ -438,25 +441,51 @@ impl Matcher for FmMatcher {
         };
         let mut diagnostics = Vec::new();
         if p.coupled_rounds == 0 {
-            // Dense rounds: nearest neighbours among the cells around the
+            // Dense rounds at each size from the subsample's up to K (by
+            // `dense_step`): nearest neighbours among the cells around the
             // current image, then C from the whole map with the mass (the
-            // pull-back C = Phi_Y^T M_Y Phi_X[T]).
+            // pull-back C = Phi_Y^T M_Y Phi_X[T]) at that size or the next.
+            let kx = px.ncols();
             let weighted =
-                Mat::from_fn(ny, k, |v, i| y.spectral.phi[(v, i)] * y.spectral.mass[v]);
-            for round in 0..=p.dense_rounds {
-                // X's embedding carried by C^T, Y's as it is (see `zoomout`).
-                let q = rows_of((px.subcols(0, k) * c.transpose()).as_ref());
-                let (next, searched) = dense::nearest_in_windows(&py, &q, k, &map, &windows);
-                let settled = next == map;
-                map = next;
-                if settled || round == p.dense_rounds {
-                    diagnostics.push(("dense_rounds", round as f64));
-                    diagnostics.push(("candidates_per_vertex", searched));
+                Mat::from_fn(ny, kx, |v, i| y.spectral.phi[(v, i)] * y.spectral.mass[v]);
+            let pull_back = |map: &[u32], size: usize| {
+                let pulled = Mat::from_fn(ny, size, |v, j| px[(map[v] as usize, j)]);
+                weighted.subcols(0, size).transpose() * &pulled
+            };
+            let py_all = rows_of(y.spectral.phi.as_ref());
+            let mut size = k;
+            let mut total_rounds = 0;
+            loop {
+                let py_size: Vec<f64> = if size == kx {
+                    py_all.clone()
+                } else {
+                    (0..ny)
+                        .flat_map(|v| py_all[v * kx..v * kx + size].iter().copied())
+                        .collect()
+                };
+                for round in 0..=p.dense_rounds {
+                    // X's embedding carried by C^T, Y's as it is (see `zoomout`).
+                    let q = rows_of((px.subcols(0, size) * c.transpose()).as_ref());
+                    let (next, searched) =
+                        dense::nearest_in_windows(&py_size, &q, size, &map, &windows);
+                    let settled = next == map;
+                    map = next;
+                    total_rounds += 1;
+                    if settled || round == p.dense_rounds {
+                        if size == kx {
+                            diagnostics.push(("candidates_per_vertex", searched));
+                        }
+                        break;
+                    }
+                    c = pull_back(&map, size);
+                }
+                if size == kx {
                     break;
                 }
-                let pulled = Mat::from_fn(ny, k, |v, j| px[(map[v] as usize, j)]);
-                c = weighted.transpose() * &pulled;
+                size = (size + p.dense_step.max(1)).min(kx);
+                c = pull_back(&map, size);
             }
+            diagnostics.push(("dense_rounds", total_rounds as f64));
         } else {
             let (t21, c12, energies) = self.coupled(&x, &y, map, c)?;
             map = t21;
@@ -466,8 +495,10 @@ impl Matcher for FmMatcher {
             diagnostics.push(("coupled_energy_end", energies[energies.len() - 1]));
         }
         let mut out = if p.precise_rings > 0 {
-            let q = rows_of((px.subcols(0, k) * c.transpose()).as_ref());
-            let surface = precise::EmbeddedSurface::new(null.mesh(), &q, k);
+            let kc = c.nrows();
+            let q = rows_of((px.subcols(0, kc) * c.transpose()).as_ref());
+            let py = rows_of(y.spectral.phi.subcols(0, kc));
+            let surface = precise::EmbeddedSurface::new(null.mesh(), &q, kc);
             let topo = null.topology()?;
             let points = precise::precise_map(&surface, &topo, &py, &map, p.precise_rings);
             Correspondence {

@@ -43,9 +43,15 @@ pub struct FmParams {
     /// Size to which every hypothesis is refined before the one of lowest
     /// energy goes on alone to `k_max` (default 40).
     pub select_size: usize,
-    /// ZoomOut rounds at full size on the whole meshes after the subsample
+    /// ZoomOut rounds on the whole meshes at each size after the subsample
     /// (default 3).
     pub dense_rounds: usize,
+    /// Size the subsample's ZoomOut stops at (default 0: `k_max`); from
+    /// there the whole meshes' dense rounds grow the map to `k_max` by
+    /// `dense_step`.
+    pub subsample_k_max: usize,
+    /// Growth per size of the whole meshes' rounds (default 20).
+    pub dense_step: usize,
     /// Radius of the dense map's search around the current image, in
     /// wavelengths `2 pi / sqrt(lambda_K)` of the last eigenfunction
     /// (default 0.5: wide enough to leave the side lobes, see
@@ -96,6 +102,8 @@ impl Default for FmParams {
             free_start: true,
             select_size: 40,
             dense_rounds: 3,
+            subsample_k_max: 0,
+            dense_step: 20,
             search_radius: 0.5,
             spike_ratio: 4.0,
             precise_rings: 0,
@@ -126,8 +134,11 @@ impl FmParams {
                 format!("must lie in k_init..=300, got {}", self.k_max),
             );
         }
-        if self.step == 0 {
-            return bad("step", "must be at least 1".into());
+        if self.step == 0 || self.dense_step == 0 {
+            return bad(
+                if self.step == 0 { "step" } else { "dense_step" },
+                "must be at least 1".into(),
+            );
         }
         if !(self.k_init..=self.k_max).contains(&self.select_size) {
             return bad(
