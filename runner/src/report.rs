@@ -80,7 +80,9 @@ pub struct RenderMapArgs {
     #[arg(long)]
     labels: Option<PathBuf>,
     /// The null's symmetry map (a `.labels` file of X), for the symmetric
-    /// reading of the error; without it, the direct reading.
+    /// reading of the error; without it, the null's mirror map under
+    /// `x -> -x` if it has one (as a dataset without `.sym` files), else the
+    /// direct reading only.
     #[arg(long, requires = "labels")]
     symmetry: Option<PathBuf>,
     /// The shapes' up axis (x, y or z; default: found from the null).
@@ -118,7 +120,8 @@ pub fn render_map(a: &RenderMapArgs) -> Result<serde_json::Value> {
             let labels = io::read_labels(path, Some(null.n_vertices()))?;
             let sym = match &a.symmetry {
                 Some(s) => io::read_labels(s, Some(null.n_vertices()))?,
-                None => (0..null.n_vertices() as u32).collect(),
+                None => dataset::layout::symmetry_of(&null)
+                    .unwrap_or_else(|_| (0..null.n_vertices() as u32).collect()),
             };
             let fields = FieldCache::new(
                 &null,

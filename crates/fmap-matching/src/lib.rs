@@ -121,6 +121,35 @@ fn rows_of(m: faer::MatRef<'_, f64>) -> Vec<f64> {
     out
 }
 
+/// The fraction of Y's faces that a vertex map `t` (Y to X) sends to the
+/// orientation of the minority: each face's images, seen against X's
+/// normal at the first, turn one way or the other; a map that keeps or
+/// mirrors the orientation throughout gives 0, one that mixes both up to
+/// 0.5. Faces whose images coincide are left out.
+pub fn mixed_orientation(
+    x: &mesh_core::TriMesh,
+    normals: &[mesh_core::geometry::Vec3],
+    y: &mesh_core::TriMesh,
+    t: &[u32],
+) -> f64 {
+    use mesh_core::geometry::{cross, dot, sub};
+    let (mut pos, mut neg) = (0usize, 0usize);
+    for f in y.faces() {
+        let [a, b, c] = f.map(|v| t[v as usize]);
+        if a == b || b == c || a == c {
+            continue;
+        }
+        let [pa, pb, pc] = [a, b, c].map(|v| x.positions()[v as usize]);
+        let turn = dot(normals[a as usize], cross(sub(pb, pa), sub(pc, pa)));
+        if turn > 0.0 {
+            pos += 1;
+        } else if turn < 0.0 {
+            neg += 1;
+        }
+    }
+    pos.min(neg) as f64 / (pos + neg).max(1) as f64
+}
+
 /// A functional map and the subsample map it came with.
 #[derive(Clone, Debug)]
 pub struct MapEstimate {
@@ -234,9 +263,15 @@ impl FmMatcher {
         let (sx, sy) = (&x.spectral, &y.spectral);
         // Descriptors at X's energies.
         let k = p.k_max;
+        // The descriptors' eigenpairs: the first `descriptor_k` (0: all).
+        let kd = if p.descriptor_k == 0 {
+            k
+        } else {
+            p.descriptor_k.clamp(p.k_init, k)
+        };
         let (e_min, e_max) = (
             sx.values[1].max(1e-12).ln(),
-            sx.values[k - 1].max(1e-12).ln(),
+            sx.values[kd - 1].max(1e-12).ln(),
         );
         let sigma = 7.0 * (e_max - e_min) / p.energies as f64;
         let (lo, hi) = (e_min + 2.0 * sigma, e_max - 2.0 * sigma);
@@ -246,8 +281,8 @@ impl FmMatcher {
         let energies: Vec<f64> = all.iter().step_by(p.descriptor_step).copied().collect();
         let e = energies.len();
         let (fx, fy) = rayon::join(
-            || sx.wks(&energies, sigma, k),
-            || sy.wks(&energies, sigma, k),
+            || sx.wks(&energies, sigma, kd),
+            || sy.wks(&energies, sigma, kd),
         );
         let k0 = p.k_init;
         let a = sx.project(&fx, e, k0);
@@ -453,6 +488,7 @@ impl Matcher for FmMatcher {
                 weighted.subcols(0, size).transpose() * &pulled
             };
             let py_all = rows_of(y.spectral.phi.as_ref());
+            let mut first: Option<(Vec<u32>, Mat<f64>)> = None;
             let mut size = k;
             let mut total_rounds = 0;
             loop {
@@ -482,10 +518,30 @@ impl Matcher for FmMatcher {
                 if size == kx {
                     break;
                 }
+                if first.is_none() {
+                    first = Some((map.clone(), c.clone()));
+                }
                 size = (size + p.dense_step.max(1)).min(kx);
                 c = pull_back(&map, size);
             }
             diagnostics.push(("dense_rounds", total_rounds as f64));
+            // A grown map that mixed in the other orientation: keep the map
+            // it grew from if that one is more consistently oriented.
+            if p.keep_better_size
+                && let Some((first_map, first_c)) = first
+            {
+                let normals = null.mesh().vertex_normals();
+                let (grown, start) = (
+                    mixed_orientation(null.mesh(), &normals, target.mesh(), &map),
+                    mixed_orientation(null.mesh(), &normals, target.mesh(), &first_map),
+                );
+                diagnostics.push(("mixed_orientation_grown", grown));
+                diagnostics.push(("mixed_orientation_first", start));
+                if start < grown {
+                    map = first_map;
+                    c = first_c;
+                }
+            }
         } else {
             let (t21, c12, energies) = self.coupled(&x, &y, map, c)?;
             map = t21;

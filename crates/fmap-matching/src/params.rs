@@ -16,6 +16,8 @@ pub struct FmParams {
     /// Wave kernel signature energies (default 100; every `descriptor_step`-th
     /// is used).
     pub energies: usize,
+    /// Eigenpairs the descriptors are made of (default 0: all `k_max`).
+    pub descriptor_k: usize,
     /// Descriptors kept: every this many energies (default 5, so 20).
     pub descriptor_step: usize,
     /// Weight of the Laplacian commutativity (default 1).
@@ -52,6 +54,10 @@ pub struct FmParams {
     pub subsample_k_max: usize,
     /// Growth per size of the whole meshes' rounds (default 20).
     pub dense_step: usize,
+    /// After the whole meshes' growth, keep the map of the first size if
+    /// its spectral energy there is lower than the grown map's (default
+    /// off).
+    pub keep_better_size: bool,
     /// Radius of the dense map's search around the current image, in
     /// wavelengths `2 pi / sqrt(lambda_K)` of the last eigenfunction
     /// (default 0.5: wide enough to leave the side lobes, see
@@ -91,6 +97,7 @@ impl Default for FmParams {
             k_init: 20,
             step: 4,
             energies: 100,
+            descriptor_k: 0,
             descriptor_step: 5,
             w_lap: 1.0,
             w_comm: 0.0,
@@ -104,6 +111,7 @@ impl Default for FmParams {
             dense_rounds: 3,
             subsample_k_max: 0,
             dense_step: 20,
+            keep_better_size: false,
             search_radius: 0.5,
             spike_ratio: 4.0,
             precise_rings: 0,
