@@ -28,7 +28,11 @@ struct Oracle {
 
 impl Matcher for Oracle {
     fn name(&self) -> &str {
-        if self.rings == 0 { "oracle" } else { "oracle-precise" }
+        if self.rings == 0 {
+            "oracle"
+        } else {
+            "oracle-precise"
+        }
     }
 
     fn density(&self) -> Density {

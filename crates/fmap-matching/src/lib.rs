@@ -45,7 +45,17 @@
 //!    cells, so never an `N x N` search, and wide enough to pass the side
 //!    lobes of the band-limited embedding); then up to 3 rounds of `C` from
 //!    the whole map by the pull-back `C = Phi_Y^T M_Y Phi_X[T]` and the dense
-//!    map again, until it settles. A permuted copy comes out exact.
+//!    map again, until it settles. A permuted copy comes out exact. With
+//!    `subsample_k_max` below `k_max`, the subsample's ZoomOut stops there
+//!    and these rounds grow the map on the whole meshes to `k_max` by
+//!    `dense_step` (a larger basis than the subsample holds well).
+//!
+//! Options, off by default and measured in `docs/results.md`: the coupled
+//! two-way refinement of Ren et al. 2021 instead of the dense rounds
+//! ([`coupled`], `coupled_rounds`), a vertex-to-point recovery after them
+//! ([`precise`], `precise_rings`), and the choice between the grown map and
+//! the map it grew from by how mixed their orientations are
+//! ([`mixed_orientation`], `keep_better_size`).
 //!
 //! Measured on the ten real SHREC'10 isometry pairs (`docs/results.md`):
 //! average 2.79, every pair under 4 (pyFM's reference run, issue 11: 2.23 and
@@ -384,14 +394,14 @@ impl FmMatcher {
         })
     }
     /// The coupled two-way refinement ([`coupled`]) from the first dense
-    /// map `t21` and `C12 = c`: `T21`, `C12` and the energies.
+    /// map `t21` and `C12 = c`: the refined state and its energies.
     fn coupled(
         &self,
         x: &Prepared,
         y: &Prepared,
         t21: Vec<u32>,
         c12: Mat<f64>,
-    ) -> Result<(Vec<u32>, Mat<f64>, Vec<f64>), MatchError> {
+    ) -> Result<(coupled::State, Vec<f64>), MatchError> {
         let p = &self.params;
         let k = c12.nrows();
         let normalized = |values: &[f64]| -> Vec<f64> {
@@ -436,8 +446,7 @@ impl FmMatcher {
         } else {
             coupled::CStep::Exact
         };
-        let (s, energies) = coupled::refine(&xs, &ys, state, &weights, p.coupled_rounds, c_step)?;
-        Ok((s.t21, s.c12, energies))
+        coupled::refine(&xs, &ys, state, &weights, p.coupled_rounds, c_step)
     }
 }
 
@@ -481,8 +490,7 @@ impl Matcher for FmMatcher {
             // current image, then C from the whole map with the mass (the
             // pull-back C = Phi_Y^T M_Y Phi_X[T]) at that size or the next.
             let kx = px.ncols();
-            let weighted =
-                Mat::from_fn(ny, kx, |v, i| y.spectral.phi[(v, i)] * y.spectral.mass[v]);
+            let weighted = Mat::from_fn(ny, kx, |v, i| y.spectral.phi[(v, i)] * y.spectral.mass[v]);
             let pull_back = |map: &[u32], size: usize| {
                 let pulled = Mat::from_fn(ny, size, |v, j| px[(map[v] as usize, j)]);
                 weighted.subcols(0, size).transpose() * &pulled
@@ -543,9 +551,9 @@ impl Matcher for FmMatcher {
                 }
             }
         } else {
-            let (t21, c12, energies) = self.coupled(&x, &y, map, c)?;
-            map = t21;
-            c = c12;
+            let (state, energies) = self.coupled(&x, &y, map, c)?;
+            map = state.t21;
+            c = state.c12;
             diagnostics.push(("coupled_rounds", (energies.len() - 1) as f64));
             diagnostics.push(("coupled_energy_start", energies[0]));
             diagnostics.push(("coupled_energy_end", energies[energies.len() - 1]));
@@ -576,5 +584,39 @@ impl Matcher for FmMatcher {
         Ok(out
             .with_diagnostic("spikes_x", x.spikes as f64)
             .with_diagnostic("spikes_y", y.spikes as f64))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mesh_core::shapes;
+
+    #[test]
+    fn a_mirrored_map_is_consistent_and_a_half_mirrored_one_is_mixed() {
+        // The icosphere is symmetric under x -> -x, vertex for vertex.
+        let mesh = shapes::icosphere(3, 1.0);
+        let p = mesh.positions();
+        let mirror: Vec<u32> = p
+            .iter()
+            .map(|a| {
+                (0..p.len())
+                    .min_by(|&i, &j| {
+                        let d = |v: usize| mesh_core::geometry::dist(p[v], [-a[0], a[1], a[2]]);
+                        d(i).total_cmp(&d(j))
+                    })
+                    .unwrap_or(0) as u32
+            })
+            .collect();
+        let normals = mesh.vertex_normals();
+        let identity: Vec<u32> = (0..p.len() as u32).collect();
+        assert_eq!(mixed_orientation(&mesh, &normals, &mesh, &identity), 0.0);
+        assert_eq!(mixed_orientation(&mesh, &normals, &mesh, &mirror), 0.0);
+        // Mirrored where z > 0 only: about half the faces turn each way.
+        let half: Vec<u32> = (0..p.len())
+            .map(|v| if p[v][2] > 0.0 { mirror[v] } else { v as u32 })
+            .collect();
+        let mixed = mixed_orientation(&mesh, &normals, &mesh, &half);
+        assert!(mixed > 0.4, "{mixed}");
     }
 }
