@@ -197,14 +197,17 @@ impl FmMatcher {
         );
         shape.cache().get_or_try_insert(&key, || {
             let n = shape.mesh().n_vertices();
-            if n < p.k_max + 1 {
+            // The basis: `k_max` eigenfunctions, or as many as a small mesh
+            // has (the pair then works at the smaller shape's size).
+            if n < p.k_init + 1 {
                 return Err(MatchError::Failed {
                     reason: format!(
                         "the mesh has {n} vertices, too few for {} eigenfunctions",
-                        p.k_max
+                        p.k_init
                     ),
                 });
             }
+            let k_shape = p.k_max.min(n - 1);
             // Spikes moved back for the basis and the subsample (a shape of
             // its own, so the shared basis of the mesh stays as it is).
             let topo = shape.topology()?;
@@ -220,7 +223,7 @@ impl FmMatcher {
             };
             let basis_shape = despiked.as_ref().unwrap_or(shape);
             let mesh = basis_shape.mesh();
-            let spectral = Spectral::new(basis_shape, p.k_max)?;
+            let spectral = Spectral::new(basis_shape, k_shape)?;
             let count = p.subsample.min(n);
             let s = farthest_point_sampling(&Euclidean::new(mesh.positions()), count, 0)?;
             let mut members = vec![Vec::new(); count];
@@ -240,7 +243,7 @@ impl FmMatcher {
                 a.dedup();
             }
             // The wavelength 2 pi / sqrt(lambda_K), lambda_K unscaled.
-            let lambda = spectral.values[p.k_max - 1] / spectral.area;
+            let lambda = spectral.values[k_shape - 1] / spectral.area;
             let wavelength = 2.0 * std::f64::consts::PI / lambda.max(1e-300).sqrt();
             let centres: Vec<_> = s
                 .samples
@@ -248,7 +251,7 @@ impl FmMatcher {
                 .map(|&v| mesh.positions()[v as usize])
                 .collect();
             let hoods = dense::neighbourhoods(&adjacent, &centres, p.search_radius * wavelength);
-            let phi_sample = Mat::from_fn(count, p.k_max, |r, j| {
+            let phi_sample = Mat::from_fn(count, k_shape, |r, j| {
                 spectral.phi[(s.samples[r] as usize, j)]
             });
             Ok::<_, MatchError>(Prepared {
@@ -272,7 +275,8 @@ impl FmMatcher {
         let y = self.prepared(target)?;
         let (sx, sy) = (&x.spectral, &y.spectral);
         // Descriptors at X's energies.
-        let k = p.k_max;
+        // The basis of the smaller of the two shapes.
+        let k = p.k_max.min(sx.phi.ncols()).min(sy.phi.ncols());
         // The descriptors' eigenpairs: the first `descriptor_k` (0: all).
         let kd = if p.descriptor_k == 0 {
             k
@@ -489,13 +493,13 @@ impl Matcher for FmMatcher {
             // `dense_step`): nearest neighbours among the cells around the
             // current image, then C from the whole map with the mass (the
             // pull-back C = Phi_Y^T M_Y Phi_X[T]) at that size or the next.
-            let kx = px.ncols();
+            let kx = px.ncols().min(y.spectral.phi.ncols());
             let weighted = Mat::from_fn(ny, kx, |v, i| y.spectral.phi[(v, i)] * y.spectral.mass[v]);
             let pull_back = |map: &[u32], size: usize| {
                 let pulled = Mat::from_fn(ny, size, |v, j| px[(map[v] as usize, j)]);
                 weighted.subcols(0, size).transpose() * &pulled
             };
-            let py_all = rows_of(y.spectral.phi.as_ref());
+            let py_all = rows_of(y.spectral.phi.subcols(0, kx));
             let mut first: Option<(Vec<u32>, Mat<f64>)> = None;
             let mut size = k;
             let mut total_rounds = 0;
@@ -618,5 +622,26 @@ mod tests {
             .collect();
         let mixed = mixed_orientation(&mesh, &normals, &mesh, &half);
         assert!(mixed > 0.4, "{mixed}");
+    }
+
+    #[test]
+    fn a_shape_smaller_than_the_basis_is_matched_at_its_own_size() {
+        // 162 vertices against a basis of 200: both shapes work with 161.
+        let mesh = shapes::icosphere(2, 1.0);
+        let m = FmMatcher::new(FmParams {
+            k_max: 200,
+            subsample: 100,
+            ..FmParams::default()
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        let x = Shape::new("x", mesh.clone());
+        let y = Shape::new("y", mesh.clone());
+        assert_eq!(
+            m.prepared(&x).map(|p| p.spectral.phi.ncols()).ok(),
+            Some(161)
+        );
+        let c = m.correspond(&x, &y).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(c.pairs.len(), 162);
+        assert_eq!(c.density, Density::Dense);
     }
 }
