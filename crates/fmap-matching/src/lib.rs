@@ -511,7 +511,13 @@ impl Matcher for FmMatcher {
                         .flat_map(|v| py_all[v * kx..v * kx + size].iter().copied())
                         .collect()
                 };
-                for round in 0..=p.dense_rounds {
+                // Fewer rounds at the sizes the map only passes through.
+                let rounds = if size == kx || size == k {
+                    p.dense_rounds
+                } else {
+                    p.growth_rounds.min(p.dense_rounds)
+                };
+                for round in 0..=rounds {
                     // X's embedding carried by C^T, Y's as it is (see `zoomout`).
                     let q = rows_of((px.subcols(0, size) * c.transpose()).as_ref());
                     let (next, searched) =
@@ -519,7 +525,7 @@ impl Matcher for FmMatcher {
                     let settled = next == map;
                     map = next;
                     total_rounds += 1;
-                    if settled || round == p.dense_rounds {
+                    if settled || round == rounds {
                         if size == kx {
                             diagnostics.push(("candidates_per_vertex", searched));
                         }

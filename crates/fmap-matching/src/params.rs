@@ -54,6 +54,9 @@ pub struct FmParams {
     pub subsample_k_max: usize,
     /// Growth per size of the whole meshes' rounds (default 20).
     pub dense_step: usize,
+    /// Rounds after the first at the sizes between the subsample's and
+    /// `k_max` (default 3, at most `dense_rounds`).
+    pub growth_rounds: usize,
     /// After the whole meshes' growth, keep the map of the first size if
     /// its spectral energy there is lower than the grown map's (default
     /// off).
@@ -111,6 +114,7 @@ impl Default for FmParams {
             dense_rounds: 3,
             subsample_k_max: 0,
             dense_step: 20,
+            growth_rounds: 3,
             keep_better_size: false,
             search_radius: 0.5,
             spike_ratio: 4.0,
