@@ -312,17 +312,7 @@ fn maps_made_elsewhere_are_scored_and_missing_ones_counted() {
     std::fs::write(maps.join("0001.sampling.1.map"), "1\n2\nthree\n").unwrap();
     std::fs::write(maps.join("0009.isometry.1.map"), "1\n").unwrap();
     let out = dir.join("scored");
-    let s = stdout_of(
-        &runner()
-            .args(["score", "--quiet", "--name", "mine", "--data"])
-            .arg(&data)
-            .arg("--maps")
-            .arg(&maps)
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .unwrap(),
-    );
+    let s = common::score(&data, &maps, "mine", &out);
     assert!(
         s.contains("45 pairs: 3 scored, 1 failed, 41 missing") && s.contains("(1 files in"),
         "{s}"

@@ -50,17 +50,7 @@ fn scored(dir: &Path) -> std::path::PathBuf {
         std::fs::write(maps.join(format!("{stem}.map")), map).unwrap();
     }
     let out = dir.join("results");
-    stdout_of(
-        &runner()
-            .args(["score", "--name", "truth", "--quiet", "--data"])
-            .arg(&data)
-            .arg("--maps")
-            .arg(&maps)
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .unwrap(),
-    );
+    common::score(&data, &maps, "truth", &out);
     out
 }
 
@@ -229,29 +219,37 @@ fn the_colour_transfer_of_the_ground_truth_gives_each_vertex_its_true_colour() {
     assert!(checked > 45 * 1000, "{checked}");
 }
 
+/// `runner render-map` of the quadruped's isometry 3 in `dir` with `map`
+/// and the extra arguments `extra`, writing `out`.
+fn render_map(dir: &Path, map: &str, extra: &[&str], out: &Path) -> std::process::Output {
+    runner()
+        .arg("render-map")
+        .arg("--null")
+        .arg(dir.join("0001.null.0.off"))
+        .arg("--target")
+        .arg(dir.join("0001.isometry.3.off"))
+        .arg("--map")
+        .arg(dir.join(map))
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn render_map_draws_a_pair_and_refuses_a_map_of_another_shape() {
     let dir = scratch("render-map");
     common::creature_dataset(&dir, &[("1", "quadruped")]);
     let png = dir.join("pair.png");
-    let json: serde_json::Value = serde_json::from_str(&stdout_of(
-        &runner()
-            .arg("render-map")
-            .arg("--null")
-            .arg(dir.join("0001.null.0.off"))
-            .arg("--target")
-            .arg(dir.join("0001.isometry.3.off"))
-            .arg("--map")
-            .arg(dir.join("0001.isometry.3.labels"))
-            .arg("--labels")
-            .arg(dir.join("0001.isometry.3.labels"))
-            .arg("--height")
-            .arg("100")
-            .arg("--out")
-            .arg(&png)
-            .output()
-            .unwrap(),
-    ))
+    let labels = dir.join("0001.isometry.3.labels");
+    let labels = labels.to_str().unwrap();
+    let json: serde_json::Value = serde_json::from_str(&stdout_of(&render_map(
+        &dir,
+        "0001.isometry.3.labels",
+        &["--labels", labels, "--height", "100"],
+        &png,
+    )))
     .unwrap();
     assert_eq!(json["d"].as_f64().unwrap(), 0.0);
     assert_eq!(json["height"].as_u64().unwrap(), 100);
@@ -261,18 +259,7 @@ fn render_map_draws_a_pair_and_refuses_a_map_of_another_shape() {
     assert!(json["width"].as_u64().unwrap() > 200, "{json}");
 
     // The labels of a pair with fewer vertices do not map this target.
-    let out = runner()
-        .arg("render-map")
-        .arg("--null")
-        .arg(dir.join("0001.null.0.off"))
-        .arg("--target")
-        .arg(dir.join("0001.isometry.3.off"))
-        .arg("--map")
-        .arg(dir.join("0001.sampling.5.labels"))
-        .arg("--out")
-        .arg(dir.join("bad.png"))
-        .output()
-        .unwrap();
+    let out = render_map(&dir, "0001.sampling.5.labels", &[], &dir.join("bad.png"));
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.lines().count(), 1, "{err}");

@@ -13,8 +13,8 @@
 use benchmark::EvalSamples;
 use dataset::{Class, Dataset, PairKey};
 use faer::Mat;
-use fmap_matching::{FmMatcher, FmParams, precise, zoomout};
-use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape, SurfacePoint, VertexId};
+use fmap_matching::{FmMatcher, FmParams, precise, rows_of, zoomout};
+use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape};
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -56,26 +56,12 @@ impl Matcher for Oracle {
         if self.rings == 0 {
             return Ok(Correspondence::dense(&map));
         }
-        let rows = |m: faer::MatRef<'_, f64>| -> Vec<f64> {
-            (0..m.nrows())
-                .flat_map(|i| (0..k).map(move |j| m[(i, j)]))
-                .collect()
-        };
-        let q = rows(carried.as_ref());
-        let p = rows(py.subcols(0, k));
+        let q = rows_of(carried.as_ref());
+        let p = rows_of(py.subcols(0, k));
         let surface = precise::EmbeddedSurface::new(null.mesh(), &q, k);
         let topo = null.topology()?;
         let points = precise::precise_map(&surface, &topo, &p, &map, self.rings);
-        Ok(Correspondence {
-            pairs: points
-                .into_iter()
-                .enumerate()
-                .map(|(v, x)| (SurfacePoint::Vertex(VertexId(v as u32)), x))
-                .collect(),
-            density: Density::Dense,
-            diagnostics: vec![],
-            reported_seconds: None,
-        })
+        Ok(precise::dense_correspondence(points))
     }
 }
 

@@ -34,6 +34,7 @@
 //! raise `E` ([`refine`] returns it after each round).
 
 use crate::dense::{Windows, nearest_in_windows};
+use crate::rows_of;
 use faer::{Mat, MatRef, Side};
 use mesh_core::MatchError;
 
@@ -75,21 +76,19 @@ pub struct State {
     pub t12: Vec<u32>,
 }
 
-/// `m` by rows, one after the other.
-fn rows(m: MatRef<'_, f64>) -> Vec<f64> {
-    let (n, k) = (m.nrows(), m.ncols());
-    let mut out = vec![0.0; n * k];
-    for j in 0..k {
-        for i in 0..n {
-            out[i * k + j] = m[(i, j)];
-        }
-    }
-    out
-}
-
 /// `m` with column `j` scaled by `d[j]`.
 fn scale_columns(m: MatRef<'_, f64>, d: &[f64]) -> Mat<f64> {
     Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)] * d[j])
+}
+
+/// The stacked embeddings of the map `from -> to`.
+struct Embedding {
+    /// Queries of `from`'s vertices, row-major.
+    q: Vec<f64>,
+    /// Database of `to`'s vertices, row-major.
+    d: Vec<f64>,
+    /// Columns of both (0 if every weight is 0).
+    width: usize,
 }
 
 /// The embeddings of the map `from -> to`, stacked by rows: the queries of
@@ -103,7 +102,7 @@ fn embeddings(
     c_to_from: &Mat<f64>,
     c_from_to: &Mat<f64>,
     w: &Weights,
-) -> (Vec<f64>, Vec<f64>, usize) {
+) -> Embedding {
     let k = c_to_from.nrows();
     let pf = from.phi.subcols(0, k);
     let pt = to.phi.subcols(0, k);
@@ -131,7 +130,7 @@ fn embeddings(
     }
     let stack = |parts: &[Mat<f64>]| -> Vec<f64> {
         let n = parts.first().map_or(0, |p| p.nrows());
-        let r: Vec<Vec<f64>> = parts.iter().map(|p| rows(p.as_ref())).collect();
+        let r: Vec<Vec<f64>> = parts.iter().map(|p| rows_of(p.as_ref())).collect();
         let mut out = Vec::with_capacity(n * parts.len() * k);
         for i in 0..n {
             for p in &r {
@@ -140,61 +139,71 @@ fn embeddings(
         }
         out
     };
-    let width = q_parts.len() * k;
-    (stack(&q_parts), stack(&d_parts), width)
+    Embedding {
+        q: stack(&q_parts),
+        d: stack(&d_parts),
+        width: q_parts.len() * k,
+    }
 }
 
-/// The part of `E` summed over the vertices of `from` (its map into `to`).
-fn half_energy(
-    from: &ShapeBasis<'_>,
-    to: &ShapeBasis<'_>,
-    c_to_from: &Mat<f64>,
-    c_from_to: &Mat<f64>,
-    map: &[u32],
-    w: &Weights,
-) -> f64 {
-    let (q, d, width) = embeddings(from, to, c_to_from, c_from_to, w);
-    if width == 0 {
+/// The part of `E` summed over the vertices of `from` (weights `mass`),
+/// mapped by `map` through their embedding `e`.
+fn half_energy(e: &Embedding, mass: &[f64], map: &[u32]) -> f64 {
+    let w = e.width;
+    if w == 0 {
         return 0.0;
     }
     map.iter()
         .enumerate()
         .map(|(v, &u)| {
-            let a = &q[v * width..(v + 1) * width];
-            let b = &d[u as usize * width..(u as usize + 1) * width];
-            from.mass[v] * a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>()
+            let a = &e.q[v * w..(v + 1) * w];
+            let b = &e.d[u as usize * w..(u as usize + 1) * w];
+            mass[v] * a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>()
         })
         .sum()
 }
 
+/// Both directions' embeddings of `s`: `(Y -> X, X -> Y)`.
+fn both_embeddings(
+    x: &ShapeBasis<'_>,
+    y: &ShapeBasis<'_>,
+    s: &State,
+    w: &Weights,
+) -> (Embedding, Embedding) {
+    rayon::join(
+        || embeddings(y, x, &s.c12, &s.c21, w),
+        || embeddings(x, y, &s.c21, &s.c12, w),
+    )
+}
+
+/// The energy of `s` from its embeddings.
+fn energy_of(x: &ShapeBasis<'_>, y: &ShapeBasis<'_>, s: &State, e: &(Embedding, Embedding)) -> f64 {
+    half_energy(&e.0, y.mass, &s.t21) + half_energy(&e.1, x.mass, &s.t12)
+}
+
 /// The energy `E` of `s`.
 pub fn energy(x: &ShapeBasis<'_>, y: &ShapeBasis<'_>, s: &State, w: &Weights) -> f64 {
-    half_energy(y, x, &s.c12, &s.c21, &s.t21, w) + half_energy(x, y, &s.c21, &s.c12, &s.t12, w)
+    energy_of(x, y, s, &both_embeddings(x, y, s, w))
 }
 
-/// The map step for the vertices of `from` into `to`.
-fn map_step(
-    from: &ShapeBasis<'_>,
-    to: &ShapeBasis<'_>,
-    c_to_from: &Mat<f64>,
-    c_from_to: &Mat<f64>,
-    map: &[u32],
-    w: &Weights,
-) -> Vec<u32> {
-    let (q, d, width) = embeddings(from, to, c_to_from, c_from_to, w);
-    if width == 0 {
+/// The map step of the vertices of one shape into `to`, through their
+/// embedding `e`, from `map`.
+fn map_step(e: &Embedding, to: &ShapeBasis<'_>, map: &[u32]) -> Vec<u32> {
+    if e.width == 0 {
         return map.to_vec();
     }
-    nearest_in_windows(&q, &d, width, map, &to.windows).0
+    nearest_in_windows(&e.q, &e.d, e.width, map, &to.windows).0
 }
 
-/// `sum_v m_v a[v]^T b[map v]`-style products: `A^T M B` with `B` the rows
-/// `map` of `b`.
-fn weighted_cross(a: MatRef<'_, f64>, mass: &[f64], b: MatRef<'_, f64>, map: &[u32]) -> Mat<f64> {
-    let k = a.ncols();
-    let bm = Mat::from_fn(map.len(), k, |v, j| b[(map[v] as usize, j)]);
-    let am = Mat::from_fn(map.len(), k, |v, j| a[(v, j)] * mass[v]);
-    am.transpose() * bm
+/// The rows `map` of `m` (its first `k` columns).
+fn gather(m: MatRef<'_, f64>, map: &[u32], k: usize) -> Mat<f64> {
+    Mat::from_fn(map.len(), k, |v, j| m[(map[v] as usize, j)])
+}
+
+/// `A^T M B` for `A`, `B` with rows over the vertices of weights `mass`.
+fn weighted_product(a: MatRef<'_, f64>, mass: &[f64], b: MatRef<'_, f64>) -> Mat<f64> {
+    let am = Mat::from_fn(a.nrows(), a.ncols(), |v, j| a[(v, j)] * mass[v]);
+    am.transpose() * b
 }
 
 /// The `C` step for `c_to_from` (`Phi_from C ~ Phi_to[T_from_to]`): the
@@ -211,24 +220,12 @@ fn c_step(
     let pt = to.phi.subcols(0, k);
     // B = Phi_to[T_from_to] (rows over `from`), D = Phi_from[T_to_from]
     // (rows over `to`).
-    let atmb = weighted_cross(pf, from.mass, pt, t_from_to);
-    let btmb = {
-        let bm = Mat::from_fn(t_from_to.len(), k, |v, j| pt[(t_from_to[v] as usize, j)]);
-        let bw = Mat::from_fn(t_from_to.len(), k, |v, j| bm[(v, j)] * from.mass[v]);
-        bw.transpose() * bm
-    };
-    let dtmd = {
-        let dm = Mat::from_fn(t_to_from.len(), k, |v, j| pf[(t_to_from[v] as usize, j)]);
-        let dw = Mat::from_fn(t_to_from.len(), k, |v, j| dm[(v, j)] * to.mass[v]);
-        dw.transpose() * dm
-    };
-    // D^T M_to Phi_to.
-    let dtm_phi = {
-        let dw = Mat::from_fn(t_to_from.len(), k, |v, j| {
-            pf[(t_to_from[v] as usize, j)] * to.mass[v]
-        });
-        dw.transpose() * pt
-    };
+    let b = gather(pt, t_from_to, k);
+    let d = gather(pf, t_to_from, k);
+    let atmb = weighted_product(pf, from.mass, b.as_ref());
+    let btmb = weighted_product(b.as_ref(), from.mass, b.as_ref());
+    let dtmd = weighted_product(d.as_ref(), to.mass, d.as_ref());
+    let dtm_phi = weighted_product(d.as_ref(), to.mass, pt);
     let lf = &from.lambda[..k];
     let lt = &to.lambda[..k];
     let p = Mat::from_fn(k, k, |i, j| {
@@ -281,7 +278,8 @@ pub enum CStep {
 
 /// The pull-back `Phi_from^T M_from Phi_to[t]`.
 fn pull_back(from: &ShapeBasis<'_>, to: &ShapeBasis<'_>, t: &[u32], k: usize) -> Mat<f64> {
-    weighted_cross(from.phi.subcols(0, k), from.mass, to.phi.subcols(0, k), t)
+    let b = gather(to.phi, t, k);
+    weighted_product(from.phi.subcols(0, k), from.mass, b.as_ref())
 }
 
 /// `rounds` rounds of the map steps (both directions) then the `C` steps;
@@ -295,12 +293,11 @@ pub fn refine(
     c_step_kind: CStep,
 ) -> Result<(State, Vec<f64>), MatchError> {
     let k = s.c12.nrows();
-    let mut energies = vec![energy(x, y, &s, w)];
+    // The embeddings of each state serve its energy and the next map step.
+    let mut e = both_embeddings(x, y, &s, w);
+    let mut energies = vec![energy_of(x, y, &s, &e)];
     for _ in 0..rounds {
-        let (t21, t12) = rayon::join(
-            || map_step(y, x, &s.c12, &s.c21, &s.t21, w),
-            || map_step(x, y, &s.c21, &s.c12, &s.t12, w),
-        );
+        let (t21, t12) = rayon::join(|| map_step(&e.0, x, &s.t21), || map_step(&e.1, y, &s.t12));
         s.t21 = t21;
         s.t12 = t12;
         match c_step_kind {
@@ -313,7 +310,8 @@ pub fn refine(
                 s.c21 = pull_back(x, y, &s.t12, k);
             }
         }
-        energies.push(energy(x, y, &s, w));
+        e = both_embeddings(x, y, &s, w);
+        energies.push(energy_of(x, y, &s, &e));
     }
     Ok((s, energies))
 }

@@ -84,7 +84,7 @@ pub use params::FmParams;
 use faer::Mat;
 use mesh_core::alignment::hypotheses;
 use mesh_core::sampling::{Euclidean, farthest_point_sampling};
-use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape, SurfacePoint, VertexId};
+use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape};
 use rayon::prelude::*;
 use spectral::Spectral;
 use std::sync::Arc;
@@ -120,7 +120,7 @@ pub struct Prepared {
 }
 
 /// The rows of `m`, one after the other.
-fn rows_of(m: faer::MatRef<'_, f64>) -> Vec<f64> {
+pub fn rows_of(m: faer::MatRef<'_, f64>) -> Vec<f64> {
     let (n, k) = (m.nrows(), m.ncols());
     let mut out = vec![0.0; n * k];
     for j in 0..k {
@@ -504,8 +504,8 @@ impl Matcher for FmMatcher {
             let mut size = k;
             let mut total_rounds = 0;
             loop {
-                let py_size: Vec<f64> = if size == kx {
-                    py_all.clone()
+                let py_size: std::borrow::Cow<'_, [f64]> = if size == kx {
+                    std::borrow::Cow::Borrowed(&py_all)
                 } else {
                     (0..ny)
                         .flat_map(|v| py_all[v * kx..v * kx + size].iter().copied())
@@ -536,7 +536,7 @@ impl Matcher for FmMatcher {
                 if size == kx {
                     break;
                 }
-                if first.is_none() {
+                if p.keep_better_size && first.is_none() {
                     first = Some((map.clone(), c.clone()));
                 }
                 size = (size + p.dense_step.max(1)).min(kx);
@@ -545,9 +545,7 @@ impl Matcher for FmMatcher {
             diagnostics.push(("dense_rounds", total_rounds as f64));
             // A grown map that mixed in the other orientation: keep the map
             // it grew from if that one is more consistently oriented.
-            if p.keep_better_size
-                && let Some((first_map, first_c)) = first
-            {
+            if let Some((first_map, first_c)) = first {
                 let normals = null.mesh().vertex_normals();
                 let (grown, start) = (
                     mixed_orientation(null.mesh(), &normals, target.mesh(), &map),
@@ -575,16 +573,7 @@ impl Matcher for FmMatcher {
             let surface = precise::EmbeddedSurface::new(null.mesh(), &q, kc);
             let topo = null.topology()?;
             let points = precise::precise_map(&surface, &topo, &py, &map, p.precise_rings);
-            Correspondence {
-                pairs: points
-                    .into_iter()
-                    .enumerate()
-                    .map(|(v, p)| (SurfacePoint::Vertex(VertexId(v as u32)), p))
-                    .collect(),
-                density: Density::Dense,
-                diagnostics: vec![],
-                reported_seconds: None,
-            }
+            precise::dense_correspondence(points)
         } else {
             Correspondence::dense(&map)
         };

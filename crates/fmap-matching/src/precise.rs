@@ -17,7 +17,7 @@
 //! clamped 1-d minimum). Everything is written with the dot products of the
 //! corners' embeddings, precomputed once per face for a `C`.
 
-use mesh_core::{FaceId, SurfacePoint, Topology, TriMesh};
+use mesh_core::{Correspondence, Density, FaceId, SurfacePoint, Topology, TriMesh, VertexId};
 use rayon::prelude::*;
 
 /// The dot products of one face's corners' embeddings: `aa, ab, ac, bb, bc, cc`.
@@ -178,9 +178,23 @@ pub fn precise_map(
             let faces = faces_around(topo, x, rings.max(1));
             surface
                 .closest(&py[y * k..(y + 1) * k], &faces)
-                .map_or(SurfacePoint::Vertex(mesh_core::VertexId(x)), |(_, p)| p)
+                .map_or(SurfacePoint::Vertex(VertexId(x)), |(_, p)| p)
         })
         .collect()
+}
+
+/// A dense correspondence from one point of X per vertex of Y, in order.
+pub fn dense_correspondence(points: Vec<SurfacePoint>) -> Correspondence {
+    Correspondence {
+        pairs: points
+            .into_iter()
+            .enumerate()
+            .map(|(v, p)| (SurfacePoint::Vertex(VertexId(v as u32)), p))
+            .collect(),
+        density: Density::Dense,
+        diagnostics: vec![],
+        reported_seconds: None,
+    }
 }
 
 #[cfg(test)]

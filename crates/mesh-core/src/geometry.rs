@@ -100,6 +100,20 @@ pub fn cotangent(o: Vec3, a: Vec3, b: Vec3) -> Option<f64> {
     }
 }
 
+/// Axis-aligned bounding box `(min, max)` of `points` (infinite bounds for
+/// none).
+pub fn bounding_box(points: &[Vec3]) -> (Vec3, Vec3) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -266,15 +266,7 @@ impl TriMesh {
 
     /// Axis-aligned bounding box `(min, max)`.
     pub fn bounding_box(&self) -> (Vec3, Vec3) {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in &self.positions {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
-        (lo, hi)
+        crate::geometry::bounding_box(&self.positions)
     }
 
     /// The mesh's topology (edges, adjacency, boundary, components).

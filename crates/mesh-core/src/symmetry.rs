@@ -14,23 +14,37 @@ use crate::knn::NearestNeighbors;
 use crate::mesh::TriMesh;
 use crate::topology::Topology;
 
-/// A coordinate axis; the mirror plane is perpendicular to it.
+/// A coordinate axis (a mirror plane is perpendicular to it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Axis {
-    /// Reflect `x`.
+    /// The first coordinate, `x`.
     X,
-    /// Reflect `y`.
+    /// The second, `y`.
     Y,
-    /// Reflect `z`.
+    /// The third, `z`.
     Z,
 }
 
 impl Axis {
-    fn index(self) -> usize {
+    /// The coordinate's index, 0 to 2.
+    pub fn index(self) -> usize {
         match self {
             Axis::X => 0,
             Axis::Y => 1,
             Axis::Z => 2,
+        }
+    }
+}
+
+impl std::str::FromStr for Axis {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        match s {
+            "x" => Ok(Axis::X),
+            "y" => Ok(Axis::Y),
+            "z" => Ok(Axis::Z),
+            _ => Err(format!("`{s}` is not an axis (x, y or z)")),
         }
     }
 }

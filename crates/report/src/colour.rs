@@ -35,13 +35,7 @@ const SPAN: f64 = 0.8;
 impl PositionColouring {
     /// The colouring of `null`.
     pub fn of(null: &TriMesh) -> Self {
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for p in null.positions() {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
+        let (lo, hi) = null.bounding_box();
         let inv_extent = [0, 1, 2].map(|k| {
             let e = hi[k] - lo[k];
             if e > 0.0 && e.is_finite() {

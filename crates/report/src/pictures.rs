@@ -31,13 +31,7 @@ pub struct NullScene {
 impl NullScene {
     /// The scene of `mesh`, with `view`.
     pub fn new(mesh: TriMesh, view: View) -> Self {
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for p in mesh.positions() {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
+        let (lo, hi) = mesh.bounding_box();
         let diagonal = mesh_core::geometry::dist(lo, hi);
         Self {
             colouring: PositionColouring::of(&mesh),

@@ -7,46 +7,8 @@ use crate::colour::Rgb;
 use crate::error::{ReportError, Result};
 use mesh_core::TriMesh;
 use mesh_core::geometry::{self, Vec3};
+pub use mesh_core::symmetry::Axis;
 use std::path::Path;
-
-/// A coordinate axis.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Axis {
-    /// The first coordinate.
-    X,
-    /// The second.
-    Y,
-    /// The third.
-    Z,
-}
-
-impl Axis {
-    fn index(self) -> usize {
-        match self {
-            Axis::X => 0,
-            Axis::Y => 1,
-            Axis::Z => 2,
-        }
-    }
-
-    /// The axis of `name` (`x`, `y` or `z`).
-    pub fn parse(name: &str) -> Option<Self> {
-        match name {
-            "x" => Some(Axis::X),
-            "y" => Some(Axis::Y),
-            "z" => Some(Axis::Z),
-            _ => None,
-        }
-    }
-}
-
-impl std::str::FromStr for Axis {
-    type Err = String;
-
-    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
-        Axis::parse(s).ok_or_else(|| format!("`{s}` is not an axis (x, y or z)"))
-    }
-}
 
 /// The camera: the shape's up axis and front axis (with its sign) span the
 /// picture's vertical and viewing directions, then the camera turns by `yaw`
@@ -80,7 +42,7 @@ impl View {
     /// it). The front is the other of the two, looking at its positive side.
     pub fn of_null(null: &TriMesh, up: Option<Axis>) -> Self {
         let up = up.unwrap_or_else(|| {
-            let (lo, hi) = bounds(null.positions());
+            let (lo, hi) = null.bounding_box();
             let gap = |a: usize| lo[a].abs() / (hi[a] - lo[a]).max(1e-12);
             if gap(2) < gap(1) { Axis::Z } else { Axis::Y }
         });
@@ -173,17 +135,6 @@ impl Picture {
     }
 }
 
-fn bounds(points: &[Vec3]) -> (Vec3, Vec3) {
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for p in points {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    (lo, hi)
-}
-
 /// Light direction in camera coordinates (from the upper left, in front).
 const LIGHT: Vec3 = [-0.35, 0.55, 0.76];
 const MARGIN: usize = 6;
@@ -202,7 +153,7 @@ pub fn render_row(panels: &[Panel<'_>], view: &View, height: usize) -> Picture {
         .iter()
         .map(|p| p.mesh.positions().iter().map(|&q| view.apply(q)).collect())
         .collect();
-    let boxes: Vec<(Vec3, Vec3)> = viewed.iter().map(|v| bounds(v)).collect();
+    let boxes: Vec<(Vec3, Vec3)> = viewed.iter().map(|v| geometry::bounding_box(v)).collect();
     let extent = boxes
         .iter()
         .map(|(lo, hi)| (hi[1] - lo[1]).max(hi[0] - lo[0]))

@@ -58,3 +58,19 @@ pub fn stdout_of(out: &Output) -> String {
 pub fn json_of(cmd: &mut Command) -> serde_json::Value {
     serde_json::from_str(&stdout_of(&cmd.output().unwrap())).unwrap()
 }
+
+/// `runner score --quiet --name NAME --data DATA --maps MAPS --out OUT`,
+/// expected to succeed: its standard output.
+pub fn score(data: &Path, maps: &Path, name: &str, out: &Path) -> String {
+    stdout_of(
+        &runner()
+            .args(["score", "--quiet", "--name", name, "--data"])
+            .arg(data)
+            .arg("--maps")
+            .arg(maps)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap(),
+    )
+}
