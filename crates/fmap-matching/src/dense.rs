@@ -21,7 +21,7 @@
 //! window, so their distances to it are one matrix product.
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, Par};
+use faer::{Accum, MatMut, MatRef, Par};
 use mesh_core::geometry::{Vec3, dist};
 use rayon::prelude::*;
 use std::cmp::Reverse;
@@ -77,13 +77,65 @@ pub struct Windows<'a> {
     pub hoods: &'a [Vec<u32>],
 }
 
+/// A scalar the window search runs in: `f64`, or `f32` for the dense
+/// rounds, where twice the lanes halve the time and the order of the
+/// candidates' distances is what matters.
+pub trait SearchScalar:
+    faer::traits::ComplexField
+    + Copy
+    + PartialOrd
+    + Send
+    + Sync
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+{
+    /// Zero.
+    const ZERO: Self;
+    /// Two.
+    const TWO: Self;
+    /// Positive infinity.
+    const INFINITY: Self;
+    /// The machine epsilon.
+    const EPSILON: Self;
+    /// From `f64`, rounded.
+    fn of(a: f64) -> Self;
+}
+
+impl SearchScalar for f64 {
+    const ZERO: Self = 0.0;
+    const TWO: Self = 2.0;
+    const INFINITY: Self = f64::INFINITY;
+    const EPSILON: Self = f64::EPSILON;
+    fn of(a: f64) -> Self {
+        a
+    }
+}
+
+impl SearchScalar for f32 {
+    const ZERO: Self = 0.0;
+    const TWO: Self = 2.0;
+    const INFINITY: Self = f32::INFINITY;
+    const EPSILON: Self = f32::EPSILON;
+    fn of(a: f64) -> Self {
+        a as f32
+    }
+}
+
+/// The squared norm of each row of `q` (`n x k`, row-major).
+fn row_norms<T: SearchScalar>(q: &[T], k: usize) -> Vec<T> {
+    q.par_chunks(k.max(1))
+        .map(|row| row.iter().fold(T::ZERO, |s, &a| s + a * a))
+        .collect()
+}
+
 /// One dense step: for every vertex `v` of Y (embedding `py`, `ny x k`
 /// row-major), the vertex `u` of X minimizing `|py[v] - q[u]|` (`q`: the
 /// carried embedding of X, `nx x k` row-major) among the window of the cell
 /// of `map[v]`; and the mean number of candidates per vertex.
-pub fn nearest_in_windows(
-    py: &[f64],
-    q: &[f64],
+pub fn nearest_in_windows<T: SearchScalar>(
+    py: &[T],
+    q: &[T],
     k: usize,
     map: &[u32],
     w: &Windows,
@@ -104,47 +156,83 @@ pub fn nearest_in_windows(
                     .sum::<usize>()
         })
         .sum();
-    let found: Vec<(u32, u32)> = groups
+    let norms = row_norms(q, k);
+    let found: Vec<Vec<(u32, u32)>> = groups
         .par_iter()
         .enumerate()
         .filter(|(_, g)| !g.is_empty())
-        .flat_map_iter(|(c, ys)| {
-            let cand: Vec<u32> = w.hoods[c]
-                .iter()
-                .flat_map(|&h| w.members[h as usize].iter().copied())
-                .collect();
-            let yb = Mat::from_fn(ys.len(), k, |r, j| py[ys[r] as usize * k + j]);
-            let xb = Mat::from_fn(k, cand.len(), |j, r| q[cand[r] as usize * k + j]);
-            let norms: Vec<f64> = cand
-                .iter()
-                .map(|&u| {
-                    q[u as usize * k..(u as usize + 1) * k]
-                        .iter()
-                        .map(|a| a * a)
-                        .sum()
-                })
-                .collect();
-            let mut g = Mat::<f64>::zeros(ys.len(), cand.len());
-            matmul(g.as_mut(), Accum::Replace, &yb, &xb, 1.0, Par::Seq);
-            // |y - x|^2 = |y|^2 + |x|^2 - 2 y.x; |y|^2 is the same for every
-            // candidate of y.
-            ys.iter()
-                .enumerate()
-                .map(|(r, &v)| {
-                    let mut best = (f64::INFINITY, 0u32);
-                    for (i, &u) in cand.iter().enumerate() {
-                        let d = norms[i] - 2.0 * g[(r, i)];
-                        if d < best.0 {
-                            best = (d, u);
+        .map_init(
+            || (Vec::<T>::new(), Vec::<T>::new(), Vec::<T>::new()),
+            |(xs, ysb, g), (c, ys)| {
+                let cand: Vec<u32> = w.hoods[c]
+                    .iter()
+                    .flat_map(|&h| w.members[h as usize].iter().copied())
+                    .collect();
+                // The candidates' rows and the queries' rows, copied whole
+                // (each a row of a row-major matrix).
+                xs.clear();
+                for &u in &cand {
+                    xs.extend_from_slice(&q[u as usize * k..(u as usize + 1) * k]);
+                }
+                ysb.clear();
+                for &v in ys {
+                    ysb.extend_from_slice(&py[v as usize * k..(v as usize + 1) * k]);
+                }
+                g.clear();
+                g.resize(cand.len() * ys.len(), T::ZERO);
+                // g = X_c Y^T (candidates x queries, column-major: each
+                // query's inner products contiguous).
+                matmul(
+                    MatMut::from_column_major_slice_mut(g, cand.len(), ys.len()),
+                    Accum::Replace,
+                    MatRef::from_row_major_slice(xs, cand.len(), k),
+                    MatRef::from_column_major_slice(ysb, k, ys.len()),
+                    T::of(1.0),
+                    Par::Seq,
+                );
+                // |y - x|^2 = |y|^2 + |x|^2 - 2 y.x; |y|^2 is the same for
+                // every candidate of y. That form cancels: the candidates
+                // within its rounding error of the best (a permuted copy's
+                // neighbours of a vertex on a part the basis hardly varies
+                // over, in f32) are compared again by the direct sum.
+                let rounding = T::of(8.0 * (k as f64).sqrt()) * T::EPSILON;
+                ys.iter()
+                    .enumerate()
+                    .map(|(r, &v)| {
+                        let y = &ysb[r * k..(r + 1) * k];
+                        let col = &g[r * cand.len()..(r + 1) * cand.len()];
+                        let mut best = (T::INFINITY, 0usize);
+                        for (i, (&u, &dot)) in cand.iter().zip(col).enumerate() {
+                            let d = norms[u as usize] - T::TWO * dot;
+                            if d < best.0 {
+                                best = (d, i);
+                            }
                         }
-                    }
-                    (v, best.1)
-                })
-                .collect::<Vec<_>>()
-        })
+                        let yy = y.iter().fold(T::ZERO, |s, &a| s + a * a);
+                        let band = best.0 + rounding * (yy + norms[cand[best.1] as usize]);
+                        let direct = |i: usize| {
+                            let x = &xs[i * k..(i + 1) * k];
+                            y.iter()
+                                .zip(x)
+                                .fold(T::ZERO, |s, (&a, &b)| s + (a - b) * (a - b))
+                        };
+                        let mut exact = (direct(best.1), best.1);
+                        for (i, &dot) in col.iter().enumerate() {
+                            if i != best.1 && norms[cand[i] as usize] - T::TWO * dot <= band {
+                                let d = direct(i);
+                                if d < exact.0 || (d == exact.0 && i < exact.1) {
+                                    exact = (d, i);
+                                }
+                            }
+                        }
+                        (v, cand[exact.1])
+                    })
+                    .collect()
+            },
+        )
         .collect();
     let mut next = vec![0u32; ny];
-    for (v, u) in found {
+    for (v, u) in found.into_iter().flatten() {
         next[v as usize] = u;
     }
     (next, searched as f64 / ny.max(1) as f64)

@@ -48,12 +48,15 @@
 //!    map again, until it settles. A permuted copy comes out exact. With
 //!    `subsample_k_max` below `k_max`, the subsample's ZoomOut stops there
 //!    and these rounds grow the map on the whole meshes to `k_max` by
-//!    `dense_step` (a larger basis than the subsample holds well).
+//!    `dense_step` (a larger basis than the subsample holds well). The
+//!    rounds compute in f32 (the window search and `C`'s products): what
+//!    they need is the order of the candidates' distances.
 //!
 //! Options, off by default and measured in `docs/results.md`: the coupled
 //! two-way refinement of Ren et al. 2021 instead of the dense rounds
 //! ([`coupled`], `coupled_rounds`), a vertex-to-point recovery after them
-//! ([`precise`], `precise_rings`), and the choice between the grown map and
+//! ([`precise`], `precise_rings`, alternated with the functional map
+//! `precise_rounds` times), and the choice between the grown map and
 //! the map it grew from by how mixed their orientations are
 //! ([`mixed_orientation`], `keep_better_size`).
 //!
@@ -128,6 +131,23 @@ pub fn rows_of(m: faer::MatRef<'_, f64>) -> Vec<f64> {
             out[i * k + j] = m[(i, j)];
         }
     }
+    out
+}
+
+/// X's embedding carried by `C^T` at `size` (`Phi_X C^T`, its rows one
+/// after the other), in f32 for the dense search: computed as `C Phi_X^T`,
+/// whose columns are those rows.
+fn carried_rows(px: faer::MatRef<'_, f32>, c: &Mat<f64>, size: usize) -> Vec<f32> {
+    let c32 = Mat::from_fn(size, size, |i, j| c[(i, j)] as f32);
+    let mut out = vec![0.0f32; px.nrows() * size];
+    faer::linalg::matmul::matmul(
+        faer::MatMut::from_column_major_slice_mut(&mut out, size, px.nrows()),
+        faer::Accum::Replace,
+        &c32,
+        px.subcols(0, size).transpose(),
+        1.0,
+        faer::Par::rayon(0),
+    );
     out
 }
 
@@ -494,17 +514,32 @@ impl Matcher for FmMatcher {
             // current image, then C from the whole map with the mass (the
             // pull-back C = Phi_Y^T M_Y Phi_X[T]) at that size or the next.
             let kx = px.ncols().min(y.spectral.phi.ncols());
-            let weighted = Mat::from_fn(ny, kx, |v, i| y.spectral.phi[(v, i)] * y.spectral.mass[v]);
+            // The rounds run in f32 ([`dense::SearchScalar`]), C's products
+            // included.
+            let px32 = Mat::from_fn(px.nrows(), kx, |u, j| px[(u, j)] as f32);
+            let weighted = Mat::from_fn(ny, kx, |v, i| {
+                (y.spectral.phi[(v, i)] * y.spectral.mass[v]) as f32
+            });
             let pull_back = |map: &[u32], size: usize| {
-                let pulled = Mat::from_fn(ny, size, |v, j| px[(map[v] as usize, j)]);
-                weighted.subcols(0, size).transpose() * &pulled
+                let mut pulled = Mat::<f32>::zeros(ny, size);
+                for j in 0..size {
+                    let from = px32.col(j);
+                    for (to, &u) in pulled.col_mut(j).iter_mut().zip(map) {
+                        *to = from[u as usize];
+                    }
+                }
+                let c32 = weighted.subcols(0, size).transpose() * &pulled;
+                Mat::from_fn(size, size, |i, j| f64::from(c32[(i, j)]))
             };
-            let py_all = rows_of(y.spectral.phi.subcols(0, kx));
+            let py_all: Vec<f32> = rows_of(y.spectral.phi.subcols(0, kx))
+                .into_iter()
+                .map(|a| a as f32)
+                .collect();
             let mut first: Option<(Vec<u32>, Mat<f64>)> = None;
             let mut size = k;
             let mut total_rounds = 0;
             loop {
-                let py_size: std::borrow::Cow<'_, [f64]> = if size == kx {
+                let py_size: std::borrow::Cow<'_, [f32]> = if size == kx {
                     std::borrow::Cow::Borrowed(&py_all)
                 } else {
                     (0..ny)
@@ -519,7 +554,7 @@ impl Matcher for FmMatcher {
                 };
                 for round in 0..=rounds {
                     // X's embedding carried by C^T, Y's as it is (see `zoomout`).
-                    let q = rows_of((px.subcols(0, size) * c.transpose()).as_ref());
+                    let q = carried_rows(px32.as_ref(), &c, size);
                     let (next, searched) =
                         dense::nearest_in_windows(&py_size, &q, size, &map, &windows);
                     let settled = next == map;
@@ -567,12 +602,16 @@ impl Matcher for FmMatcher {
             diagnostics.push(("coupled_energy_end", energies[energies.len() - 1]));
         }
         let mut out = if p.precise_rings > 0 {
-            let kc = c.nrows();
-            let q = rows_of((px.subcols(0, kc) * c.transpose()).as_ref());
-            let py = rows_of(y.spectral.phi.subcols(0, kc));
-            let surface = precise::EmbeddedSurface::new(null.mesh(), &q, kc);
             let topo = null.topology()?;
-            let points = precise::precise_map(&surface, &topo, &py, &map, p.precise_rings);
+            let pair = precise::Pair {
+                null: null.mesh(),
+                topo: &topo,
+                phi_x: px.as_ref(),
+                phi_y: y.spectral.phi.as_ref(),
+                mass_y: &y.spectral.mass,
+            };
+            let (points, _) =
+                precise::deblurred_map(&pair, c, map, p.precise_rings, p.precise_rounds);
             precise::dense_correspondence(points)
         } else {
             Correspondence::dense(&map)

@@ -77,6 +77,10 @@ pub struct FmParams {
     /// to the closest point of X's embedded triangles within this many
     /// vertex rings of its vertex image (default 0: off, vertex to vertex).
     pub precise_rings: usize,
+    /// Projections of the vertex-to-point map, the functional map
+    /// recomputed from the points between them
+    /// ([`crate::precise::deblurred_map`]; default 1).
+    pub precise_rounds: usize,
     /// Rounds of the coupled two-way refinement on the whole meshes
     /// ([`crate::coupled`]) instead of the dense ZoomOut rounds (default 0:
     /// the dense rounds).
@@ -119,6 +123,7 @@ impl Default for FmParams {
             search_radius: 0.5,
             spike_ratio: 4.0,
             precise_rings: 0,
+            precise_rounds: 1,
             coupled_rounds: 0,
             w_bijectivity: 1.0,
             w_properness: 1.0,
@@ -199,6 +204,9 @@ impl FmParams {
                 "precise_rings",
                 format!("must lie in 0..=4, got {}", self.precise_rings),
             );
+        }
+        if self.precise_rounds == 0 {
+            return bad("precise_rounds", "must be at least 1, got 0".to_string());
         }
         if self.subsample < 10 {
             return bad(

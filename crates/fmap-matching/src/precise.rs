@@ -17,6 +17,7 @@
 //! clamped 1-d minimum). Everything is written with the dot products of the
 //! corners' embeddings, precomputed once per face for a `C`.
 
+use faer::{Mat, MatRef};
 use mesh_core::{Correspondence, Density, FaceId, SurfacePoint, Topology, TriMesh, VertexId};
 use rayon::prelude::*;
 
@@ -181,6 +182,79 @@ pub fn precise_map(
                 .map_or(SurfacePoint::Vertex(VertexId(x)), |(_, p)| p)
         })
         .collect()
+}
+
+/// The rows of `phi` (X's basis) at surface points of X: a vertex's row, or
+/// on a face the barycentric mix of its corners' rows (the basis extended
+/// linearly, as the projection sees it).
+pub fn basis_at(phi: MatRef<'_, f64>, faces: &[[u32; 3]], points: &[SurfacePoint]) -> Mat<f64> {
+    Mat::from_fn(points.len(), phi.ncols(), |v, j| match points[v] {
+        SurfacePoint::Vertex(u) => phi[(u.idx(), j)],
+        SurfacePoint::Face { face, bary } => {
+            let f = faces[face.0 as usize];
+            (0..3).map(|i| bary[i] * phi[(f[i] as usize, j)]).sum()
+        }
+    })
+}
+
+/// The corner of a surface point with the largest weight.
+fn nearest_corner(faces: &[[u32; 3]], point: &SurfacePoint) -> u32 {
+    match *point {
+        SurfacePoint::Vertex(u) => u.0,
+        SurfacePoint::Face { face, bary } => {
+            let i = (0..3)
+                .max_by(|&a, &b| bary[a].total_cmp(&bary[b]))
+                .unwrap_or(0);
+            faces[face.0 as usize][i]
+        }
+    }
+}
+
+/// What the alternation of [`deblurred_map`] needs of the pair.
+pub struct Pair<'a> {
+    /// X's mesh and its topology.
+    pub null: &'a TriMesh,
+    /// See `null`.
+    pub topo: &'a Topology,
+    /// X's basis (`nx x K`).
+    pub phi_x: MatRef<'a, f64>,
+    /// Y's basis (`ny x K`).
+    pub phi_y: MatRef<'a, f64>,
+    /// Y's lumped mass.
+    pub mass_y: &'a [f64],
+}
+
+/// The vertex-to-point map of `c` (`K x K`) from the vertex map `map`,
+/// alternated `rounds` times with the functional map: after each projection
+/// `C` becomes the points' pull-back `Phi_Y^T M_Y Phi_X[P]` (X's basis at
+/// the points, [`basis_at`]) and each point's heaviest corner the next
+/// search centre, as Ezuz and Ben-Chen alternate the point map and the
+/// functional map. Returns the points and the last `C`.
+pub fn deblurred_map(
+    pair: &Pair<'_>,
+    mut c: Mat<f64>,
+    mut map: Vec<u32>,
+    rings: usize,
+    rounds: usize,
+) -> (Vec<SurfacePoint>, Mat<f64>) {
+    let k = c.nrows();
+    let (px, py) = (pair.phi_x.subcols(0, k), pair.phi_y.subcols(0, k));
+    let py_rows = crate::rows_of(py);
+    let weighted = Mat::from_fn(py.nrows(), k, |v, i| py[(v, i)] * pair.mass_y[v]);
+    let faces = pair.null.faces();
+    let mut points = Vec::new();
+    for round in 0..rounds.max(1) {
+        let q = crate::rows_of((px * c.transpose()).as_ref());
+        let surface = EmbeddedSurface::new(pair.null, &q, k);
+        points = precise_map(&surface, pair.topo, &py_rows, &map, rings);
+        if round + 1 < rounds {
+            c = weighted.transpose() * basis_at(px, faces, &points);
+            for (m, point) in map.iter_mut().zip(&points) {
+                *m = nearest_corner(faces, point);
+            }
+        }
+    }
+    (points, c)
 }
 
 /// A dense correspondence from one point of X per vertex of Y, in order.
