@@ -162,7 +162,14 @@ fn a_small_sweep_records_failures_resumes_and_repeats() {
             .unwrap();
         let text = String::from_utf8_lossy(&out.stdout).to_string();
         assert!(out.status.success() && text.contains(title), "{text}");
-        assert!(text.contains("| Isometry | 0."), "{text}");
+        // Every reading of these is a fraction: the Isometry row's first
+        // cell in 0..=1.
+        let first = text
+            .lines()
+            .find_map(|l| l.strip_prefix("| Isometry | "))
+            .and_then(|rest| rest.split(" |").next())
+            .and_then(|cell| cell.parse::<f64>().ok());
+        assert!(first.is_some_and(|v| (0.0..=1.0).contains(&v)), "{text}");
     }
     assert_eq!(
         std::fs::read_to_string(cut.join("tables.md")).unwrap(),

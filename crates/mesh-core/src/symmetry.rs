@@ -49,6 +49,27 @@ impl std::str::FromStr for Axis {
     }
 }
 
+/// How far `mesh` reflected in the plane through its centroid
+/// perpendicular to `axis` lies from itself: the mean distance from each
+/// reflected vertex to the nearest vertex, in mean edge lengths (near zero
+/// for a shape symmetric about that plane).
+pub fn mirror_gap(mesh: &TriMesh, axis: Axis) -> f64 {
+    let p = mesh.positions();
+    let a = axis.index();
+    let n = p.len().max(1) as f64;
+    let plane = p.iter().map(|q| q[a]).sum::<f64>() / n;
+    let tree = NearestNeighbors::from_points3(p);
+    let total: f64 = p
+        .iter()
+        .map(|q| {
+            let mut m = *q;
+            m[a] = 2.0 * plane - m[a];
+            tree.nearest(&m).map_or(0.0, |(_, d2)| d2.sqrt())
+        })
+        .sum();
+    total / n / mesh.mean_edge_length()
+}
+
 /// Quality of a mirror map.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SymmetryReport {
