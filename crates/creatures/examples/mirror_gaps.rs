@@ -22,7 +22,6 @@ fn main() {
             &CreatureParams {
                 vertices,
                 seed: 2010,
-                ..CreatureParams::default()
             },
         )
         .unwrap();

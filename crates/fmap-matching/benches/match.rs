@@ -5,8 +5,7 @@
 //! is prepared once beforehand (eigenbasis and subsample, as a sweep does); the
 //! target's eigenbasis is computed inside the timed region. `*-prepare-null` times that preparation alone.
 //! Each pair runs fm's defaults and the basis of 200 grown on the whole
-//! meshes from 100 by 10 with 3 rounds at 100 and 200 (`grown-200`, see
-//! `docs/results.md`).
+//! meshes from 100 by 10 (`grown-200`, see `docs/results.md`).
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
@@ -30,7 +29,6 @@ fn bench(c: &mut Criterion) {
             descriptor_k: 100,
             subsample_k_max: 100,
             dense_step: 10,
-            dense_rounds: 3,
             ..FmParams::default()
         };
         for (label, params) in [("fm", FmParams::default()), ("grown-200", grown)] {

@@ -2,8 +2,8 @@
 //! coordinate axis, the fraction of Y's vertices whose image and whose true
 //! match lie on the same side of the null's centroid (1 for a right map, low
 //! for a map that reflects that axis), and how far the null mirrored in
-//! that axis lies from itself (mean distance of each mirrored vertex to the
-//! nearest vertex; near zero for a shape symmetric in that axis).
+//! that axis lies from itself ([`mesh_core::symmetry::mirror_gap`], in mean
+//! edge lengths; near zero for a shape symmetric in that axis).
 //!
 //!     cargo run --release -p fmap-matching --example flips -- DATA PAIR[,PAIR...]
 
@@ -11,7 +11,7 @@
 
 use dataset::{Dataset, PairKey};
 use fmap_matching::{FmMatcher, FmParams};
-use mesh_core::knn::NearestNeighbors;
+use mesh_core::symmetry::{Axis, mirror_gap};
 use mesh_core::{Matcher, Shape};
 
 fn main() {
@@ -26,20 +26,7 @@ fn main() {
         let centre: Vec<f64> = (0..3)
             .map(|a| p.iter().map(|q| q[a]).sum::<f64>() / n)
             .collect();
-        let flat: Vec<f64> = p.iter().flat_map(|q| q.iter().copied()).collect();
-        let tree = NearestNeighbors::new(&flat, 3);
-        let mirrored: Vec<f64> = (0..3)
-            .map(|a| {
-                p.iter()
-                    .map(|q| {
-                        let mut m = *q;
-                        m[a] = 2.0 * centre[a] - m[a];
-                        tree.nearest(&m).map_or(0.0, |(_, d2)| d2.sqrt())
-                    })
-                    .sum::<f64>()
-                    / n
-            })
-            .collect();
+        let mirrored = [Axis::X, Axis::Y, Axis::Z].map(|a| mirror_gap(&x, a));
         let loaded = d.load(&pair).unwrap();
         let c = fm
             .correspond(
@@ -59,7 +46,7 @@ fn main() {
         }
         let m = c.pairs.len() as f64;
         println!(
-            "{}: same side x {:.2} y {:.2} z {:.2}; null mirrored in x, y, z lies {:.2} {:.2} {:.2} from itself (mean edge {:.2})",
+            "{}: same side x {:.2} y {:.2} z {:.2}; null mirrored in x, y, z lies {:.2} {:.2} {:.2} mean edges from itself",
             pair.stem(),
             same[0] as f64 / m,
             same[1] as f64 / m,
@@ -67,7 +54,6 @@ fn main() {
             mirrored[0],
             mirrored[1],
             mirrored[2],
-            x.mean_edge_length()
         );
     }
 }

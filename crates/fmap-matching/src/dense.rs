@@ -9,8 +9,8 @@
 //! much smaller than that (the one-ring of the subsample cells, on a
 //! 3,500-vertex creature two or three edges) lets a vertex settle in a side
 //! lobe next to its truth and stay there however often the map and `C` are
-//! recomputed. Measured on the biped (the creatures' version 1) matched to
-//! a renumbered copy of itself (`tests/recovery.rs`): windows of 0.1, 0.2 and 0.3 wavelengths leave 2,694,
+//! recomputed. Measured on the biped matched to a renumbered copy of itself
+//! (`tests/recovery.rs`): windows of 0.1, 0.2 and 0.3 wavelengths leave 2,694,
 //! 3,506 and 3,553 of its 3,554 vertices exact, 0.4 and more every vertex;
 //! the default is 0.5, and 1.0 gives the same errors on the real SHREC'10
 //! isometry pairs at four times the candidates.

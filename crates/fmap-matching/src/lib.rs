@@ -43,7 +43,7 @@
 //!    the carried embedding at size `K`, searched within half a wavelength
 //!    `2 pi / sqrt(lambda_K)` of its current image (a union of subsample
 //!    cells, so never an `N x N` search, and wide enough to pass the side
-//!    lobes of the band-limited embedding); then up to 5 rounds of `C` from
+//!    lobes of the band-limited embedding); then up to 3 rounds of `C` from
 //!    the whole map by the pull-back `C = Phi_Y^T M_Y Phi_X[T]` and the dense
 //!    map again, until it settles. A permuted copy comes out exact. With
 //!    `subsample_k_max` below `k_max`, the subsample's ZoomOut stops there

@@ -45,9 +45,8 @@ pub struct FmParams {
     /// Size to which every hypothesis is refined before the one of lowest
     /// energy goes on alone to `k_max` (default 40).
     pub select_size: usize,
-    /// ZoomOut rounds on the whole meshes at each size after the subsample,
-    /// fewer if the map settles (default 5: the permuted biped of version 2
-    /// settles only in its fifth, `docs/results.md`).
+    /// ZoomOut rounds on the whole meshes at each size after the subsample
+    /// (default 3).
     pub dense_rounds: usize,
     /// Size the subsample's ZoomOut stops at (default 0: `k_max`); from
     /// there the whole meshes' dense rounds grow the map to `k_max` by
@@ -116,7 +115,7 @@ impl Default for FmParams {
             hypotheses: 4,
             free_start: true,
             select_size: 40,
-            dense_rounds: 5,
+            dense_rounds: 3,
             subsample_k_max: 0,
             dense_step: 20,
             growth_rounds: 3,

@@ -65,7 +65,6 @@ fn creature(_: Creature) -> CreatureParams {
     CreatureParams {
         vertices: 3000,
         seed: 5,
-        ..CreatureParams::default()
     }
 }
 
@@ -147,12 +146,9 @@ fn a_permuted_copy_maps_onto_its_vertices_to_within_the_bases_agreement() {
         });
         eprintln!("{}, permuted copy: {}", c.name(), summary(&e));
         // Not exactly on them: the two eigenbases, computed apart, agree to
-        // about 1e-4 of an edge at the median; at worst (the biped's thin
-        // hands and feet) to half an edge.
-        let within = e.iter().filter(|&&d| d <= 0.1).count() as f64 / e.len() as f64;
+        // about 1e-4 of an edge at the median and a few hundredths at worst.
         assert!(e[e.len() / 2] < 1e-3, "{}", c.name());
-        assert!(within >= 0.98, "{}: {within}", c.name());
-        assert!(e[e.len() - 1] < 1.0, "{}", c.name());
+        assert!(e[e.len() - 1] < 0.1, "{}", c.name());
     }
 }
 
@@ -196,7 +192,7 @@ fn the_true_functional_map_projects_a_split_copy_near_its_true_points() {
     let x = copy.x;
     let (y, ends) = split_in_four(&x);
     let (sx, sy) = (Shape::new("x", x.clone()), Shape::new("y", y.clone()));
-    for (k, at_least) in [(100usize, 0.75), (200, 0.85)] {
+    for (k, at_least) in [(100usize, 0.8), (200, 0.9)] {
         let fm = FmMatcher::new(FmParams {
             k_max: k,
             ..FmParams::default()

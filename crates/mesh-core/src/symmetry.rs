@@ -193,6 +193,23 @@ fn map_about(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_mirror_gap_is_zero_across_a_plane_of_symmetry_and_not_across_others() {
+        // A sphere, and the sphere with its cap above z = 0.5 moved up.
+        let sphere = crate::shapes::icosphere(3, 1.0);
+        assert!(mirror_gap(&sphere, Axis::X) < 1e-9);
+        let mut p = sphere.positions().to_vec();
+        for q in &mut p {
+            if q[2] > 0.5 {
+                q[2] += 1.0;
+            }
+        }
+        let bumped = sphere.with_positions(p).unwrap();
+        assert!(mirror_gap(&bumped, Axis::X) < 1e-9);
+        let gap = mirror_gap(&bumped, Axis::Z);
+        assert!(gap > 1.0, "{gap}");
+    }
     use crate::shapes;
 
     #[test]
