@@ -635,17 +635,10 @@ mod tests {
         // The icosphere is symmetric under x -> -x, vertex for vertex.
         let mesh = shapes::icosphere(3, 1.0);
         let p = mesh.positions();
-        let mirror: Vec<u32> = p
-            .iter()
-            .map(|a| {
-                (0..p.len())
-                    .min_by(|&i, &j| {
-                        let d = |v: usize| mesh_core::geometry::dist(p[v], [-a[0], a[1], a[2]]);
-                        d(i).total_cmp(&d(j))
-                    })
-                    .unwrap_or(0) as u32
-            })
-            .collect();
+        let mirror =
+            mesh_core::symmetry::mirror_map(&mesh, Some(mesh_core::symmetry::Axis::X), 1.0)
+                .unwrap_or_else(|e| panic!("{e}"))
+                .map;
         let normals = mesh.vertex_normals();
         let identity: Vec<u32> = (0..p.len() as u32).collect();
         assert_eq!(mixed_orientation(&mesh, &normals, &mesh, &identity), 0.0);

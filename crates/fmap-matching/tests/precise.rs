@@ -89,7 +89,6 @@ fn errors_to(
         readings[0].push(dist(got, midpoint([a, b])) / h);
         readings[1].push(dist(got, midpoint([sym[a as usize], sym[b as usize]])) / h);
     }
-    let mean = |e: &[f64]| e.iter().sum::<f64>() / e.len() as f64;
     let [direct, mirrored] = readings;
     let mut e = if mean(&mirrored) < mean(&direct) {
         mirrored
@@ -104,7 +103,7 @@ fn summary(e: &[f64]) -> String {
     let q = |f: f64| e[((e.len() - 1) as f64 * f) as usize];
     format!(
         "mean {:.3}, median {:.3}, 90% {:.3}, max {:.3} mean edges; {:.1}% within 0.1",
-        e.iter().sum::<f64>() / e.len() as f64,
+        mean(e),
         q(0.5),
         q(0.9),
         e[e.len() - 1],

@@ -54,20 +54,32 @@ impl std::str::FromStr for Axis {
 /// reflected vertex to the nearest vertex, in mean edge lengths (near zero
 /// for a shape symmetric about that plane).
 pub fn mirror_gap(mesh: &TriMesh, axis: Axis) -> f64 {
+    let tree = NearestNeighbors::from_points3(mesh.positions());
+    let (_, hits) = reflected_nearest(mesh, &tree, axis);
+    let total: f64 = hits.iter().map(|h| h.1.sqrt()).sum();
+    total / hits.len().max(1) as f64 / mesh.mean_edge_length()
+}
+
+/// The plane through the centroid perpendicular to `axis` (its position
+/// along the axis), and for each vertex reflected in it the nearest vertex
+/// of `tree` (over `mesh`'s vertices) with its squared distance.
+fn reflected_nearest(
+    mesh: &TriMesh,
+    tree: &NearestNeighbors,
+    axis: Axis,
+) -> (f64, Vec<(u32, f64)>) {
+    let k = axis.index();
     let p = mesh.positions();
-    let a = axis.index();
-    let n = p.len().max(1) as f64;
-    let plane = p.iter().map(|q| q[a]).sum::<f64>() / n;
-    let tree = NearestNeighbors::from_points3(p);
-    let total: f64 = p
+    let plane = p.iter().map(|q| q[k]).sum::<f64>() / p.len().max(1) as f64;
+    let queries: Vec<f64> = p
         .iter()
-        .map(|q| {
-            let mut m = *q;
-            m[a] = 2.0 * plane - m[a];
-            tree.nearest(&m).map_or(0.0, |(_, d2)| d2.sqrt())
+        .flat_map(|q| {
+            let mut r = *q;
+            r[k] = 2.0 * plane - r[k];
+            r
         })
-        .sum();
-    total / n / mesh.mean_edge_length()
+        .collect();
+    (plane, tree.nearest_batch(&queries))
 }
 
 /// Quality of a mirror map.
@@ -141,19 +153,9 @@ fn map_about(
     axis: Axis,
     h: f64,
 ) -> MirrorMap {
-    let k = axis.index();
     let p = mesh.positions();
     let n = p.len();
-    let plane = p.iter().map(|q| q[k]).sum::<f64>() / n as f64;
-    let queries: Vec<f64> = p
-        .iter()
-        .flat_map(|q| {
-            let mut r = *q;
-            r[k] = 2.0 * plane - r[k];
-            r
-        })
-        .collect();
-    let hits = tree.nearest_batch(&queries);
+    let (plane, hits) = reflected_nearest(mesh, tree, axis);
     let map: Vec<u32> = hits.iter().map(|h| h.0).collect();
     let max_residual = hits.iter().map(|h| h.1.sqrt()).fold(0.0, f64::max) / h;
     let invol = (0..n)
