@@ -105,7 +105,49 @@ impl NearestNeighbors {
 
     /// The nearest point to `q`: `(index, squared distance)`, or `None` if empty.
     pub fn nearest(&self, q: &[f64]) -> Option<(u32, f64)> {
-        self.knn(q, 1).into_iter().next()
+        assert_eq!(q.len(), self.dim, "query dimension");
+        // The same visit as `knn(q, 1)` (so the same answer, ties included),
+        // without its heap.
+        let mut best = (f64::INFINITY, u32::MAX);
+        if self.nodes.is_empty() {
+            self.scan_nearest(q, 0, self.ids.len(), &mut best);
+        } else if !self.ids.is_empty() {
+            self.search_nearest(0, q, &mut best);
+        }
+        (best.1 != u32::MAX).then(|| (self.ids[best.1 as usize], best.0))
+    }
+
+    fn scan_nearest(&self, q: &[f64], start: usize, end: usize, best: &mut (f64, u32)) {
+        for i in start..end {
+            let p = &self.points[i * self.dim..(i + 1) * self.dim];
+            let d: f64 = p.iter().zip(q).map(|(a, b)| (a - b) * (a - b)).sum();
+            if d.is_finite() && (best.1 == u32::MAX || d < best.0) {
+                *best = (d, i as u32);
+            }
+        }
+    }
+
+    fn search_nearest(&self, node: usize, q: &[f64], best: &mut (f64, u32)) {
+        match self.nodes[node] {
+            Node::Leaf { start, end } => self.scan_nearest(q, start as usize, end as usize, best),
+            Node::Split {
+                dim,
+                value,
+                left,
+                right,
+            } => {
+                let diff = q[dim as usize] - value;
+                let (near, far) = if diff < 0.0 {
+                    (left, right)
+                } else {
+                    (right, left)
+                };
+                self.search_nearest(near as usize, q, best);
+                if diff * diff < best.0 {
+                    self.search_nearest(far as usize, q, best);
+                }
+            }
+        }
     }
 
     /// The `k` nearest points to `q`, nearest first, as `(index, squared distance)`.
@@ -271,7 +313,21 @@ mod tests {
                     .collect();
                 brute.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
                 assert_eq!(got, brute[..5].to_vec(), "dim {dim}");
+                assert_eq!(tree.nearest(q), Some(got[0]), "dim {dim}");
             }
+        }
+    }
+
+    #[test]
+    fn nearest_breaks_ties_as_knn_does() {
+        // A grid has many equidistant points; both searches pick the same.
+        let pts: Vec<f64> = (0..400)
+            .flat_map(|i| [(i % 20) as f64, (i / 20) as f64])
+            .collect();
+        let tree = NearestNeighbors::new(&pts, 2);
+        for q in pseudo_random(2 * 300, 5).chunks(2) {
+            let q = [(q[0] * 40.0).round() / 2.0, (q[1] * 40.0).round() / 2.0];
+            assert_eq!(tree.nearest(&q), tree.knn(&q, 1).first().copied(), "{q:?}");
         }
     }
 

@@ -61,7 +61,12 @@ pub struct Alignment {
 /// Align the `k` columns of `y` (an `m x k` row-major embedding) to those of
 /// `x` (`n x k`).
 pub fn align(x: &[f64], y: &[f64], k: usize, bins: usize) -> Alignment {
+    // Each column is read at unit mean square, whatever the embedding's
+    // scaling, so that the densities share one grid.
     fn col(e: &[f64], k: usize, c: usize, s: f64) -> impl Iterator<Item = f64> + Clone + '_ {
+        let n = (e.len() / k).max(1) as f64;
+        let rms = (e.chunks_exact(k).map(|r| r[c] * r[c]).sum::<f64>() / n).sqrt();
+        let s = s / rms.max(1e-300);
         e.chunks_exact(k).map(move |r| s * r[c])
     }
     let dx: Vec<Vec<f64>> = (0..k).map(|i| density(col(x, k, i, 1.0), bins)).collect();
@@ -111,6 +116,106 @@ pub fn apply(y: &[f64], k: usize, a: &Alignment) -> Vec<f64> {
     out
 }
 
+/// Every ordering of `0..n` (Heap's algorithm), `n!` of them.
+fn permutations(n: usize) -> Vec<Vec<usize>> {
+    fn heap(m: usize, p: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
+        if m <= 1 {
+            out.push(p.clone());
+            return;
+        }
+        for i in 0..m {
+            heap(m - 1, p, out);
+            let j = if m.is_multiple_of(2) { i } else { 0 };
+            p.swap(j, m - 1);
+        }
+    }
+    let mut out = Vec::new();
+    heap(n, &mut (0..n).collect(), &mut out);
+    out
+}
+
+/// The `count` alignments with the smallest symmetric Chamfer distance
+/// between the point sets `x` and `y` (`k` columns each), over every order
+/// and sign of the first `searched` columns (the others keep `base`'s
+/// choice). Both directions use a tree built once: `y` moved onto `x`, and
+/// `x` moved back by the inverse alignment onto `y`.
+pub fn best_by_chamfer(
+    x: &[f64],
+    y: &[f64],
+    k: usize,
+    searched: usize,
+    base: &Alignment,
+    count: usize,
+) -> Vec<(Alignment, f64)> {
+    use mesh_core::knn::NearestNeighbors;
+    let (tree_x, tree_y) = (NearestNeighbors::new(x, k), NearestNeighbors::new(y, k));
+    let (nx, ny) = ((x.len() / k).max(1) as f64, (y.len() / k).max(1) as f64);
+    // The symmetric Chamfer distance of one alignment, or `None` as soon as
+    // its partial sum passes `bound` (branch and bound: most alignments are
+    // far off, and a few points show it).
+    let chamfer = |trial: &Alignment, bound: f64| -> Option<f64> {
+        let mut q = vec![0.0; k];
+        let mut total = 0.0;
+        for r in y.chunks_exact(k) {
+            for j in 0..k {
+                q[trial.perm[j]] = trial.sign[j] * r[j];
+            }
+            total += tree_x.nearest(&q).map_or(0.0, |(_, d2)| d2) / ny;
+            if total > bound {
+                return None;
+            }
+        }
+        for r in x.chunks_exact(k) {
+            for j in 0..k {
+                q[j] = trial.sign[j] * r[trial.perm[j]];
+            }
+            total += tree_y.nearest(&q).map_or(0.0, |(_, d2)| d2) / nx;
+            if total > bound {
+                return None;
+            }
+        }
+        Some(total)
+    };
+    let s = searched.min(k);
+    let count = count.max(1);
+    let mut kept: Vec<(Alignment, f64)> = Vec::with_capacity(count + 1);
+    for order in permutations(s) {
+        for mask in 0..(1usize << s) {
+            let mut trial = base.clone();
+            for j in 0..s {
+                trial.perm[j] = order[j];
+                trial.sign[j] = if mask >> j & 1 == 1 { -1.0 } else { 1.0 };
+            }
+            // The first `s` columns of X must be the images of Y's first `s`.
+            if (s..k).any(|j| trial.perm[j] < s) {
+                continue;
+            }
+            let bound = if kept.len() < count {
+                f64::INFINITY
+            } else {
+                kept[count - 1].1
+            };
+            if let Some(c) = chamfer(&trial, bound) {
+                let at = kept.partition_point(|e| e.1 <= c);
+                kept.insert(at, (trial, c));
+                kept.truncate(count);
+            }
+        }
+    }
+    kept
+}
+
+/// The inverse of [`apply`]: X's embedding moved into Y's columns.
+pub fn apply_inverse(x: &[f64], k: usize, a: &Alignment) -> Vec<f64> {
+    let mut out = vec![0.0; x.len()];
+    for (r, o) in x.chunks_exact(k).zip(out.chunks_exact_mut(k)) {
+        for j in 0..k {
+            o[j] = a.sign[j] * r[a.perm[j]];
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -147,5 +252,48 @@ mod tests {
         assert_eq!(a.sign, vec![-1.0, 1.0, -1.0]);
         let back = apply(&y, k, &a);
         assert_eq!(&back[..k], &x[(n - 1) * k..n * k]);
+    }
+    #[test]
+    fn every_order_is_listed_once() {
+        let mut all = permutations(4);
+        assert_eq!(all.len(), 24);
+        all.sort();
+        all.dedup();
+        assert_eq!(all.len(), 24);
+    }
+
+    #[test]
+    fn the_chamfer_search_finds_a_reordered_and_signed_copy() {
+        // A curve in four dimensions; Y is X with its columns reordered
+        // (2, 0, 3, 1) and signs (+, -, -, +), its rows reversed.
+        let (n, k) = (300, 4);
+        let mut x = Vec::with_capacity(n * k);
+        for i in 0..n {
+            let t = i as f64 / n as f64 * 6.0;
+            x.extend([
+                t.sin() + 0.2 * t,
+                (1.3 * t).cos(),
+                0.3 * t * t - 1.0,
+                (2.1 * t).sin(),
+            ]);
+        }
+        let mut y = Vec::with_capacity(n * k);
+        for i in (0..n).rev() {
+            let r = &x[i * k..i * k + k];
+            y.extend([r[2], -r[0], -r[3], r[1]]);
+        }
+        let base = Alignment {
+            perm: (0..k).collect(),
+            sign: vec![1.0; k],
+            ambiguous: vec![false; k],
+            cost: 0.0,
+        };
+        let best = best_by_chamfer(&x, &y, k, k, &base, 3);
+        assert_eq!(best.len(), 3);
+        assert_eq!(best[0].0.perm, vec![2, 0, 3, 1]);
+        assert_eq!(best[0].0.sign, vec![1.0, -1.0, -1.0, 1.0]);
+        assert!(best[0].1 < 1e-20, "{}", best[0].1);
+        assert!(best[1].1 > 0.01, "{}", best[1].1);
+        assert_eq!(apply_inverse(&apply(&y, k, &best[0].0), k, &best[0].0), y);
     }
 }

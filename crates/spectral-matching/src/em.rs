@@ -74,6 +74,13 @@ pub fn apply(reg: &Registration, k: usize, y: &[f64]) -> Vec<f64> {
     transform(&reg.r, k, y)
 }
 
+/// The `k x k` identity, row-major.
+pub fn identity(k: usize) -> Vec<f64> {
+    (0..k * k)
+        .map(|i| if i / k == i % k { 1.0 } else { 0.0 })
+        .collect()
+}
+
 /// Register centres `y` (`m x k`) to observations `x` (`n x k`), starting from
 /// the identity.
 pub fn register(
@@ -84,11 +91,22 @@ pub fn register(
     outliers: f64,
     iterations: usize,
 ) -> Registration {
+    register_from(x, y, k, neighbors, outliers, iterations, identity(k))
+}
+
+/// [`register`] starting from the orthogonal transform `r` (row-major `k x k`).
+pub fn register_from(
+    x: &[f64],
+    y: &[f64],
+    k: usize,
+    neighbors: usize,
+    outliers: f64,
+    iterations: usize,
+    start: Vec<f64>,
+) -> Registration {
     let n = x.len() / k;
     let m = y.len() / k;
-    let mut r: Vec<f64> = (0..k * k)
-        .map(|i| if i / k == i % k { 1.0 } else { 0.0 })
-        .collect();
+    let mut r = start;
     let nn = neighbors.min(m).max(1);
     // sigma^2 starts at the mean squared distance over all (observation,
     // centre) pairs, as in coherent point drift: broad, so that the first

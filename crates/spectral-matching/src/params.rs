@@ -15,6 +15,20 @@ pub enum EdgeDistance {
     Length,
 }
 
+/// How the eigenvectors are scaled into the embedding's coordinates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scaling {
+    /// Every eigenvector at unit mean square: each dimension weighs the same.
+    Unit,
+    /// The commute-time embedding (Qiu and Hancock 2007; Sharma, Horaud and
+    /// Mateus): eigenvector `i` scaled by `1 / sqrt(lambda_i)`, so the
+    /// smooth, stable eigenvectors weigh most, then the whole embedding scaled
+    /// to unit mean squared norm, so that two samplings of a shape (whose
+    /// graph eigenvalues differ by the density) compare (the default).
+    CommuteTime,
+}
+
 /// Parameters, with the defaults used in the benchmark.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -30,6 +44,12 @@ pub struct SmParams {
     /// near-degenerate groups whose order and mixing change between shapes,
     /// which no per-vector alignment can undo (Mateus et al. use 5 too).
     pub k: usize,
+    /// How the eigenvectors are scaled (default [`Scaling::CommuteTime`]).
+    pub scaling: Scaling,
+    /// Each point of the embedding projected onto the unit hypersphere
+    /// (Sharma, Horaud and Mateus; default true: what makes two samplings,
+    /// and two graphs that differ by a few edges, compare).
+    pub hypersphere: bool,
     /// Points of the grid on which each eigenvector's value density is
     /// estimated (default 64, over 4 standard deviations either side).
     pub bins: usize,
@@ -42,7 +62,8 @@ pub struct SmParams {
     /// Weight of the uniform outlier cluster, in `[0, 1)` (default 0.05).
     pub outliers: f64,
     /// Observations used by the EM (a deterministic farthest-point subsample
-    /// of X's embedding, default 4000); the final assignment uses every vertex.
+    /// of X's embedding, default 1000); the final assignment and the
+    /// refinement use every vertex.
     pub em_points: usize,
     /// Dimension the map is refined up to after the registration (default 16,
     /// the kd-tree's limit; `k` for none).
@@ -58,11 +79,13 @@ impl Default for SmParams {
         Self {
             distance: EdgeDistance::Hops,
             k: 5,
+            scaling: Scaling::CommuteTime,
+            hypersphere: true,
             bins: 64,
             iterations: 60,
             neighbors: 8,
             outliers: 0.05,
-            em_points: 4000,
+            em_points: 1000,
             refine_k: 16,
             refine_step: 3,
             refine_rounds: 2,
