@@ -64,7 +64,13 @@ impl Matcher for Truth {
                 .collect();
         }
         // The residual SM minimizes, of the refined true map.
-        let (_, residual) = self.sm.refine(null, target, gt.clone())?;
+        let (ix, iy) = (
+            spectral_matching::samples(null)?,
+            spectral_matching::samples(target)?,
+        );
+        let start = em::procrustes(&x, &y, k, gt);
+        let refinement = spectral_matching::Refinement::new(&self.sm, null, target, &ix, &iy)?;
+        let (_, residual) = refinement.run(start);
         let mut c = Correspondence::dense(&map).with_diagnostic("residual", residual);
         for (j, (i, r)) in correlations.into_iter().enumerate() {
             c = c

@@ -24,22 +24,25 @@
 //!    order and sign of the first five is scored by the Chamfer distance
 //!    between small subsamples of the two embeddings, and the best
 //!    [`CANDIDATES`] start a short registration each.
-//! 3. Registration ([`em`]): EM with the vertices of X as observations and the
-//!    aligned vertices of Y as Gaussian centres plus a uniform outlier
+//! 3. Registration ([`em`]): EM with subsampled vertices of X as observations
+//!    and those of Y, aligned, as Gaussian centres plus a uniform outlier
 //!    cluster, for an orthogonal transform. The [`FINALISTS`] most likely
 //!    short registrations are registered on more points and refined (step 4);
 //!    the one whose refined embeddings lie closest is kept.
-//! 4. Output and refinement: every vertex of Y matched to the vertex of X
-//!    nearest to its registered embedding (a kd-tree query), then the
-//!    embedding grown to `refine_k` dimensions, the orthogonal transform
-//!    re-estimated from the map by Procrustes and the map re-assigned at
-//!    each step: a dense map.
+//! 4. Refinement and output ([`Refinement`]): the subsample of Y matched to
+//!    the vertices of X nearest to its registered embedding (a kd-tree
+//!    query), then the embedding grown to `refine_k` dimensions, the
+//!    orthogonal transform re-estimated from the map by Procrustes and the
+//!    map re-assigned at each step; finally every vertex of Y assigned, the
+//!    transform estimated once more from that whole map and every vertex
+//!    assigned again: a dense map.
 //!
 //! Cost: the eigenvectors (shift-invert Lanczos, cached per shape), `O(k^2 B)`
-//! for the densities, `O(5! 2^5 S log S)` for the Chamfer search on `S`
-//! points, `O(I N' m log M)` for `I` EM iterations on `N'`
-//! subsampled observations with `m` neighbours each, `O(M log N)` for the
-//! assignment. Memory `O((N + M) k)`.
+//! for the densities, at most `5! 2^5 S log S` for the Chamfer search on `S`
+//! points, `O(I N' m log M')` for `I` EM iterations of `N'` observations with
+//! `m` neighbours each among `M'` subsampled centres, the refinement's
+//! nearest-neighbour queries from `M'` points of Y, and `O(M log N)` for the
+//! two assignments of every vertex of Y. Memory `O((N + M) refine_k)`.
 
 pub mod align;
 pub mod em;
@@ -66,6 +69,38 @@ const SEARCHED_COLUMNS: usize = 5;
 pub const CANDIDATES: usize = 16;
 /// Trial registrations, the most likely, registered in full and refined.
 pub const FINALISTS: usize = 4;
+
+/// Points of each shape's farthest-point subsample on which the finalists
+/// are registered and refined (and of which the first `em_points` of X are
+/// the EM's observations).
+pub const SAMPLE_POINTS: usize = 2000;
+
+/// A shape's deterministic farthest-point subsample in space (every vertex
+/// if it has fewer), cached: each null's serves all its pairs.
+pub fn samples(shape: &Shape) -> Result<Arc<Vec<u32>>, MatchError> {
+    let key = format!("spectral-matching/samples/{SAMPLE_POINTS}");
+    shape.cache().get_or_try_insert(&key, || {
+        let pts = shape.mesh().positions();
+        if pts.len() <= SAMPLE_POINTS {
+            return Ok::<_, MatchError>((0..pts.len() as u32).collect());
+        }
+        Ok(farthest_point_sampling(&Euclidean::new(pts), SAMPLE_POINTS, 0)?.samples)
+    })
+}
+
+/// The transform of Y's own embedding that an alignment followed by the
+/// registration's `r` amounts to: `R A` with `A` the alignment's signed
+/// permutation (row-major `k x k`).
+fn compose(r: &[f64], a: &align::Alignment, k: usize) -> Vec<f64> {
+    // (R A)[i][j] = R[i][perm[j]] * sign[j], as A moves column j to perm[j].
+    let mut out = vec![0.0; k * k];
+    for i in 0..k {
+        for j in 0..k {
+            out[i * k + j] = r[i * k + a.perm[j]] * a.sign[j];
+        }
+    }
+    out
+}
 
 /// SM1 (unnormalized Laplacian) or SM2 (normalized).
 #[derive(Clone, Debug)]
@@ -184,23 +219,19 @@ impl Matcher for SpectralMatcher {
         let y = self.embedding(target)?;
         let a = align::align(&x, &y, k, p.bins);
         // Deterministic farthest-point subsamples (in space) of both shapes.
-        let subsample = |shape: &Shape, e: &[f64], count: usize| -> Result<Vec<f64>, MatchError> {
-            let n = e.len() / k;
-            if n <= count {
-                return Ok(e.to_vec());
-            }
-            let s = farthest_point_sampling(&Euclidean::new(shape.mesh().positions()), count, 0)?;
-            Ok(s.samples
-                .iter()
-                .flat_map(|&v| e[v as usize * k..v as usize * k + k].iter().copied())
-                .collect())
+        let (ix, iy) = (samples(null)?, samples(target)?);
+        let rows = |e: &[f64], dim: usize, idx: &[u32], count: usize| -> Vec<f64> {
+            idx.iter()
+                .take(count)
+                .flat_map(|&v| e[v as usize * dim..v as usize * dim + dim].iter().copied())
+                .collect()
         };
         // The densities fix neither the order of near-degenerate eigenvectors
         // nor a sign where the density is symmetric: every order and sign of
         // the first columns is scored on small subsamples, and the best
         // start short registrations, the most likely of which go on.
-        let xs = subsample(null, &x, SEARCH_POINTS)?;
-        let ys = subsample(target, &y, SEARCH_POINTS)?;
+        let xs = rows(&x, k, &ix, SEARCH_POINTS);
+        let ys = rows(&y, k, &iy, SEARCH_POINTS);
         let searched = k.min(SEARCHED_COLUMNS);
         let mut trials: Vec<(align::Alignment, em::Registration)> =
             align::best_by_chamfer(&xs, &ys, k, searched, &a, CANDIDATES)
@@ -213,32 +244,35 @@ impl Matcher for SpectralMatcher {
                 .collect();
         trials.sort_by(|a, b| b.1.log_likelihood.total_cmp(&a.1.log_likelihood));
         trials.truncate(FINALISTS);
-        // Each finalist: the EM on a subsample of X's observations (all of
-        // Y's centres), then the refinement; the one whose refined
-        // embeddings lie closest wins.
-        let tree = NearestNeighbors::new(&x, k);
-        let assign = |reg: &em::Registration, ya: &[f64]| -> Vec<u32> {
-            em::apply(reg, k, ya)
-                .chunks_exact(k)
-                .map(|c| tree.nearest(c).map_or(0, |(i, _)| i))
-                .collect()
-        };
-        let sub = subsample(null, &x, p.em_points)?;
-        let mut best: Option<(Vec<u32>, f64, em::Registration)> = None;
+        // Each finalist: the EM of `em_points` of X's points as observations
+        // and the subsample of Y as centres, then the refinement on the
+        // subsamples; the one whose refined embeddings lie closest wins.
+        let observations = rows(&x, k, &ix, p.em_points);
+        let centres = rows(&y, k, &iy, SAMPLE_POINTS);
+        let refinement = Refinement::new(self, null, target, &ix, &iy)?;
+        let mut best: Option<(Vec<f64>, f64, em::Registration)> = None;
         for (trial, short) in trials {
-            let ya = align::apply(&y, k, &trial);
-            let reg =
-                em::register_from(&sub, &ya, k, p.neighbors, p.outliers, p.iterations, short.r);
-            let (map, residual) = self.refine(null, target, assign(&reg, &ya))?;
+            let ya = align::apply(&centres, k, &trial);
+            let reg = em::register_from(
+                &observations,
+                &ya,
+                k,
+                p.neighbors,
+                p.outliers,
+                p.iterations,
+                short.r,
+            );
+            let (r, residual) = refinement.run(compose(&reg.r, &trial, k));
             if best.as_ref().is_none_or(|b| residual < b.1) {
-                best = Some((map, residual, reg));
+                best = Some((r, residual, reg));
             }
         }
-        let Some((map, residual, reg)) = best else {
+        let Some((r, residual, reg)) = best else {
             return Err(MatchError::Failed {
                 reason: "no alignment of the embeddings to start from".into(),
             });
         };
+        let map = refinement.assign(&r);
         Ok(Correspondence::dense(&map)
             .with_diagnostic("alignment_cost", a.cost)
             .with_diagnostic("residual", residual)
@@ -248,52 +282,107 @@ impl Matcher for SpectralMatcher {
     }
 }
 
-impl SpectralMatcher {
-    /// Refinement in more dimensions: with the map known, the orthogonal
-    /// transform between the larger embeddings is a Procrustes problem
-    /// (which also orders and signs the new eigenvectors); each vertex of Y
-    /// then moves to its nearest vertex of X, and so on, growing the
-    /// dimension step by step up to `refine_k`. Returns the map and its
-    /// residual: the symmetric mean squared nearest distance between the
-    /// embeddings in the last dimension.
-    pub fn refine(
-        &self,
+/// The refinement in more dimensions (step 4), prepared once per pair: for
+/// each dimension from `k` to `refine_k` (by `refine_step`), X's whole
+/// embedding with its kd-tree, and the embeddings of both subsamples.
+pub struct Refinement {
+    stages: Vec<Stage>,
+    /// Y's whole embedding in the last dimension.
+    target: Vec<f64>,
+    rounds: usize,
+}
+
+struct Stage {
+    dim: usize,
+    x: Vec<f64>,
+    tree: NearestNeighbors,
+    x_sub: Vec<f64>,
+    y_sub: Vec<f64>,
+}
+
+impl Refinement {
+    /// The stages of `sm`'s refinement from `null` to `target`, on the
+    /// subsamples `ix` of X and `iy` of Y.
+    pub fn new(
+        sm: &SpectralMatcher,
         null: &Shape,
         target: &Shape,
-        mut map: Vec<u32>,
-    ) -> Result<(Vec<u32>, f64), MatchError> {
-        let p = &self.params;
-        let mut dim = p.k;
-        loop {
-            let xd = self.embedding_with(null, dim)?;
-            let yd = self.embedding_with(target, dim)?;
-            let tree = NearestNeighbors::new(&xd, dim);
-            let last = dim >= p.refine_k;
-            // In `k` dimensions the map is the registration's; it only gives
-            // the residual when nothing is refined.
-            let rounds = if dim == p.k {
-                usize::from(last)
-            } else {
-                p.refine_rounds
-            };
-            for round in 0..rounds {
-                let r = em::procrustes(&xd, &yd, dim, &map);
-                let moved = em::transform(&r, dim, &yd);
-                let nearest = tree.nearest_batch(&moved);
-                if last && round + 1 == rounds {
-                    let mean = |d: &[(u32, f64)]| {
-                        d.iter().map(|&(_, d2)| d2).sum::<f64>() / d.len().max(1) as f64
-                    };
-                    let back = NearestNeighbors::new(&moved, dim).nearest_batch(&xd);
-                    let residual = mean(&nearest) + mean(&back);
-                    if dim > p.k {
-                        map = nearest.into_iter().map(|(i, _)| i).collect();
-                    }
-                    return Ok((map, residual));
-                }
-                map = nearest.into_iter().map(|(i, _)| i).collect();
-            }
-            dim = (dim + p.refine_step).min(p.refine_k);
+        ix: &[u32],
+        iy: &[u32],
+    ) -> Result<Self, MatchError> {
+        let p = &sm.params;
+        let rows = |e: &[f64], dim: usize, idx: &[u32]| -> Vec<f64> {
+            idx.iter()
+                .flat_map(|&v| e[v as usize * dim..v as usize * dim + dim].iter().copied())
+                .collect()
+        };
+        let mut dims = vec![p.k];
+        while dims[dims.len() - 1] < p.refine_k {
+            dims.push((dims[dims.len() - 1] + p.refine_step).min(p.refine_k));
         }
+        let mut stages = Vec::with_capacity(dims.len());
+        let mut target_last = Vec::new();
+        for &dim in &dims {
+            let x = sm.embedding_with(null, dim)?;
+            let y = sm.embedding_with(target, dim)?;
+            stages.push(Stage {
+                dim,
+                tree: NearestNeighbors::new(&x, dim),
+                x_sub: rows(&x, dim, ix),
+                y_sub: rows(&y, dim, iy),
+                x,
+            });
+            target_last = y;
+        }
+        Ok(Self {
+            stages,
+            target: target_last,
+            rounds: p.refine_rounds,
+        })
+    }
+
+    /// Starting from the orthogonal transform `r` in `k` dimensions, each
+    /// point of Y's subsample goes to its nearest vertex of X; with that map
+    /// the transform between the next, larger embeddings is a Procrustes
+    /// problem (which also orders and signs the new eigenvectors), and so on
+    /// up to `refine_k`. Returns the last transform and its residual: the
+    /// symmetric mean squared nearest distance between the subsamples.
+    pub fn run(&self, mut r: Vec<f64>) -> (Vec<f64>, f64) {
+        let first = &self.stages[0];
+        let mut nearest = first
+            .tree
+            .nearest_batch(&em::transform(&r, first.dim, &first.y_sub));
+        for stage in &self.stages[1..] {
+            for _ in 0..self.rounds {
+                let map: Vec<u32> = nearest.iter().map(|&(i, _)| i).collect();
+                r = em::procrustes(&stage.x, &stage.y_sub, stage.dim, &map);
+                nearest = stage
+                    .tree
+                    .nearest_batch(&em::transform(&r, stage.dim, &stage.y_sub));
+            }
+        }
+        let last = &self.stages[self.stages.len() - 1];
+        let mean =
+            |d: &[(u32, f64)]| d.iter().map(|&(_, d2)| d2).sum::<f64>() / d.len().max(1) as f64;
+        let moved = em::transform(&r, last.dim, &last.y_sub);
+        let back = NearestNeighbors::new(&moved, last.dim).nearest_batch(&last.x_sub);
+        (r, mean(&nearest) + mean(&back))
+    }
+
+    /// Every vertex of Y to the nearest vertex of X under the last
+    /// dimension's transform `r`, then the transform estimated again from
+    /// that whole map and every vertex assigned again (the subsamples'
+    /// pairs are near, not exact, where the two samplings differ).
+    pub fn assign(&self, r: &[f64]) -> Vec<u32> {
+        let last = &self.stages[self.stages.len() - 1];
+        let nearest = |r: &[f64]| -> Vec<u32> {
+            last.tree
+                .nearest_batch(&em::transform(r, last.dim, &self.target))
+                .into_iter()
+                .map(|(i, _)| i)
+                .collect()
+        };
+        let map = nearest(r);
+        nearest(&em::procrustes(&last.x, &self.target, last.dim, &map))
     }
 }

@@ -62,8 +62,8 @@ pub struct SmParams {
     /// Weight of the uniform outlier cluster, in `[0, 1)` (default 0.05).
     pub outliers: f64,
     /// Observations used by the EM (a deterministic farthest-point subsample
-    /// of X's embedding, default 1000); the final assignment and the
-    /// refinement use every vertex.
+    /// of X, default 1000, at most [`crate::SAMPLE_POINTS`]); the final
+    /// assignment uses every vertex.
     pub em_points: usize,
     /// Dimension the map is refined up to after the registration (default 16,
     /// the kd-tree's limit; `k` for none).
@@ -120,8 +120,15 @@ impl SmParams {
                 format!("must lie in [0, 1), got {}", self.outliers),
             );
         }
-        if self.em_points < 16 {
-            return bad("em_points", format!("at least 16, got {}", self.em_points));
+        if !(16..=crate::SAMPLE_POINTS).contains(&self.em_points) {
+            return bad(
+                "em_points",
+                format!(
+                    "must lie in 16..={}, got {}",
+                    crate::SAMPLE_POINTS,
+                    self.em_points
+                ),
+            );
         }
         if self.refine_k < self.k || self.refine_k > 64 {
             return bad(
