@@ -90,7 +90,9 @@ fn a_small_sweep_records_failures_resumes_and_repeats() {
     );
     let tables = std::fs::read_to_string(full.join("tables.md")).unwrap();
     assert!(
-        tables.contains("Table 2. x-fail") && tables.contains("| Isometry | - | - |"),
+        tables.contains("Table 2. Winning methods per class among the paper's methods")
+            && tables.contains("Table 3. x-fail")
+            && tables.contains("| Isometry | - | - |"),
         "{tables}"
     );
     assert!(

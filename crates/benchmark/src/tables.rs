@@ -9,6 +9,12 @@
 //! decimals are listed together, in the order the methods were given
 //! (`SM2,SM1`).
 //!
+//! Numbered as the paper's ([`Tables::printed`]): the paper's methods
+//! ([`PAPER_METHODS`]) first, each its table, then their winners; then the
+//! methods beyond the paper (fm, variants, external methods), each its
+//! table, then the winners over all methods. A sweep of the paper's methods
+//! alone (or of none of them) has one winners table, after the others.
+//!
 //! A cell missing some of its pairs (never run, failed or timed out) is marked
 //! with `*` and the counts are given under the table; a cell with none shows
 //! `-`. Missing pairs are never averaged as zero.
@@ -215,6 +221,57 @@ pub fn row_titles() -> Vec<&'static str> {
 
 /// Column titles of Tables 1-5.
 pub const COLUMNS: [&str; 5] = ["1", "<=2", "<=3", "<=4", "<=5"];
+/// The methods of the paper, in its order: their tables come first.
+pub const PAPER_METHODS: [&str; 5] = ["sm1", "sm2", "lb1", "lb2", "gmds"];
+
+/// Whether `method` is one of the paper's.
+pub fn is_paper_method(method: &str) -> bool {
+    PAPER_METHODS.contains(&method)
+}
+
+/// Which methods a winners table is over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WinnersOf {
+    /// The paper's methods only.
+    Paper,
+    /// Every method of the sweep, beside the paper's.
+    All,
+    /// Every method of the sweep, which are all of one kind.
+    Every,
+}
+
+impl WinnersOf {
+    /// The caption after the table number.
+    pub fn caption(self) -> &'static str {
+        match self {
+            WinnersOf::Paper => "Winning methods per class among the paper's methods",
+            WinnersOf::All => "Winning methods per class among all methods",
+            WinnersOf::Every => "Winning methods per class",
+        }
+    }
+}
+
+/// One table as printed, with its number.
+#[derive(Clone, Copy, Debug)]
+pub enum Printed<'a> {
+    /// A method's table.
+    Method {
+        /// Its number.
+        number: usize,
+        /// The table.
+        table: &'a MethodTable,
+    },
+    /// A winners table.
+    Winners {
+        /// Its number.
+        number: usize,
+        /// Over which methods.
+        of: WinnersOf,
+        /// Per row, the winners at strength 1, <=3, <=5.
+        rows: &'a [[String; 3]],
+    },
+}
+
 /// Columns of Table 6, as indices into the strength columns.
 pub const WINNER_COLUMNS: [usize; 3] = [0, 2, 4];
 
@@ -223,8 +280,13 @@ pub const WINNER_COLUMNS: [usize; 3] = [0, 2, 4];
 pub struct Tables {
     /// Tables 1-5, in the order the methods were given.
     pub methods: Vec<MethodTable>,
-    /// Table 6: per row, the winners at strength 1, <=3, <=5.
+    /// The winners over every method: per row, at strength 1, <=3, <=5.
     pub winners: Vec<[String; 3]>,
+    /// The winners among the paper's methods, when the sweep has both the
+    /// paper's methods and others (empty otherwise: `winners` is then the
+    /// only winners table).
+    #[serde(default)]
+    pub paper_winners: Vec<[String; 3]>,
     /// The reading of the cells' `mean`.
     #[serde(default)]
     pub measure: Measure,
@@ -326,35 +388,76 @@ impl Tables {
                 }
             })
             .collect();
-        let winners = (0..=Class::ALL.len())
-            .map(|row| {
-                WINNER_COLUMNS.map(|col| {
-                    let vals: Vec<(&str, f64)> = tables
-                        .iter()
-                        .filter_map(|t| t.cells[row][col].mean.map(|v| (t.method.as_str(), v)))
-                        .collect();
-                    let scale = 10f64.powi(measure.decimals() as i32);
-                    let round = |v: f64| {
-                        let r = (v * scale).round() as i64;
-                        if measure.higher_is_better() { -r } else { r }
-                    };
-                    match vals.iter().map(|&(_, v)| round(v)).min() {
-                        None => "-".to_string(),
-                        Some(best) => vals
-                            .iter()
-                            .filter(|&&(_, v)| round(v) == best)
-                            .map(|&(m, _)| m)
-                            .collect::<Vec<_>>()
-                            .join(","),
-                    }
-                })
-            })
+        // The paper's methods first, each group in the order given.
+        let mut tables = tables;
+        tables.sort_by_key(|t| !is_paper_method(&t.method));
+        let paper: Vec<&MethodTable> = tables
+            .iter()
+            .filter(|t| is_paper_method(&t.method))
             .collect();
+        let split = !paper.is_empty() && paper.len() < tables.len();
+        let winners = winners_among(&tables.iter().collect::<Vec<_>>(), measure);
+        let paper_winners = if split {
+            winners_among(&paper, measure)
+        } else {
+            Vec::new()
+        };
         Self {
             methods: tables,
             winners,
+            paper_winners,
             measure,
         }
+    }
+
+    /// Every table in print order with its number: the paper's methods,
+    /// their winners (when others follow), the other methods, the winners.
+    pub fn printed(&self) -> Vec<Printed<'_>> {
+        let mut out = Vec::new();
+        let mut number = 0;
+        let mut next = || {
+            number += 1;
+            number
+        };
+        let (paper, others): (Vec<&MethodTable>, Vec<&MethodTable>) = self
+            .methods
+            .iter()
+            .partition(|t| is_paper_method(&t.method));
+        let split = !self.paper_winners.is_empty();
+        let first: Vec<&MethodTable> = if split {
+            paper
+        } else {
+            self.methods.iter().collect()
+        };
+        for table in first {
+            out.push(Printed::Method {
+                number: next(),
+                table,
+            });
+        }
+        if split {
+            out.push(Printed::Winners {
+                number: next(),
+                of: WinnersOf::Paper,
+                rows: &self.paper_winners,
+            });
+            for table in others {
+                out.push(Printed::Method {
+                    number: next(),
+                    table,
+                });
+            }
+        }
+        out.push(Printed::Winners {
+            number: next(),
+            of: if split {
+                WinnersOf::All
+            } else {
+                WinnersOf::Every
+            },
+            rows: &self.winners,
+        });
+        out
     }
 
     /// `method, class: note` for each class cell at strength <=5 that
@@ -398,30 +501,37 @@ impl Tables {
     pub fn to_markdown(&self) -> String {
         let titles = row_titles();
         let mut s = String::new();
-        for (i, t) in self.methods.iter().enumerate() {
-            let _ = writeln!(
-                s,
-                "Table {}. {}: {} per class, strength 1 to <=5.\n",
-                i + 1,
-                t.method,
-                self.measure.title()
-            );
-            let _ = writeln!(s, "| | {} |", COLUMNS.join(" | "));
-            let _ = writeln!(s, "|---|{}", "---|".repeat(5));
-            for (r, row) in t.cells.iter().enumerate() {
-                let cells: Vec<String> = row
-                    .iter()
-                    .map(|c| c.text(self.measure.decimals()))
-                    .collect();
-                let _ = writeln!(s, "| {} | {} |", titles[r], cells.join(" | "));
+        for part in self.printed() {
+            match part {
+                Printed::Method { number, table: t } => {
+                    let _ = writeln!(
+                        s,
+                        "Table {number}. {}: {} per class, strength 1 to <=5.\n",
+                        t.method,
+                        self.measure.title()
+                    );
+                    let _ = writeln!(s, "| | {} |", COLUMNS.join(" | "));
+                    let _ = writeln!(s, "|---|{}", "---|".repeat(5));
+                    for (r, row) in t.cells.iter().enumerate() {
+                        let cells: Vec<String> = row
+                            .iter()
+                            .map(|c| c.text(self.measure.decimals()))
+                            .collect();
+                        let _ = writeln!(s, "| {} | {} |", titles[r], cells.join(" | "));
+                    }
+                    s.push('\n');
+                }
+                Printed::Winners { number, of, rows } => {
+                    let _ = writeln!(s, "Table {number}. {}.\n", of.caption());
+                    let _ = writeln!(s, "| | 1 | <=3 | <=5 |\n|---|---|---|---|");
+                    for (r, w) in rows.iter().enumerate() {
+                        let _ = writeln!(s, "| {} | {} |", titles[r], w.join(" | "));
+                    }
+                    if of == WinnersOf::Paper {
+                        s.push('\n');
+                    }
+                }
             }
-            s.push('\n');
-        }
-        let n = self.methods.len();
-        let _ = writeln!(s, "Table {}. Winning methods per class.\n", n + 1);
-        let _ = writeln!(s, "| | 1 | <=3 | <=5 |\n|---|---|---|---|");
-        for (r, w) in self.winners.iter().enumerate() {
-            let _ = writeln!(s, "| {} | {} |", titles[r], w.join(" | "));
         }
         let notes = self.incomplete();
         if !notes.is_empty() {
@@ -456,38 +566,45 @@ impl Tables {
             "table,method,row,column,mean,scored,expected,estimated,d_sqrt_area,d_diameter,auc_0.1,auc_0.25\n",
         );
         let num = |v: Option<f64>| v.map(|m| format!("{m:.6}")).unwrap_or_default();
-        for (i, t) in self.methods.iter().enumerate() {
-            for (r, row) in t.cells.iter().enumerate() {
-                for (c, cell) in row.iter().enumerate() {
-                    let _ = writeln!(
-                        s,
-                        "{},{},{},{},{},{},{},{},{},{},{},{}",
-                        i + 1,
-                        t.method,
-                        titles[r],
-                        COLUMNS[c],
-                        num(cell.mean),
-                        cell.scored,
-                        cell.expected,
-                        cell.estimated,
-                        num(cell.d_sqrt_area),
-                        num(cell.d_diameter),
-                        num(cell.auc_010),
-                        num(cell.auc_025)
-                    );
+        for part in self.printed() {
+            match part {
+                Printed::Method { number, table: t } => {
+                    for (r, row) in t.cells.iter().enumerate() {
+                        for (c, cell) in row.iter().enumerate() {
+                            let _ = writeln!(
+                                s,
+                                "{number},{},{},{},{},{},{},{},{},{},{},{}",
+                                t.method,
+                                titles[r],
+                                COLUMNS[c],
+                                num(cell.mean),
+                                cell.scored,
+                                cell.expected,
+                                cell.estimated,
+                                num(cell.d_sqrt_area),
+                                num(cell.d_diameter),
+                                num(cell.auc_010),
+                                num(cell.auc_025)
+                            );
+                        }
+                    }
                 }
-            }
-        }
-        for (r, w) in self.winners.iter().enumerate() {
-            for (c, col) in WINNER_COLUMNS.iter().enumerate() {
-                let _ = writeln!(
-                    s,
-                    "{},winners,{},{},\"{}\",,,,,,,",
-                    self.methods.len() + 1,
-                    titles[r],
-                    COLUMNS[*col],
-                    w[c]
-                );
+                Printed::Winners { number, of, rows } => {
+                    let label = if of == WinnersOf::Paper {
+                        "paper-winners"
+                    } else {
+                        "winners"
+                    };
+                    for (r, w) in rows.iter().enumerate() {
+                        for (c, col) in WINNER_COLUMNS.iter().enumerate() {
+                            let _ = writeln!(
+                                s,
+                                "{number},{label},{},{},\"{}\",,,,,,,",
+                                titles[r], COLUMNS[*col], w[c]
+                            );
+                        }
+                    }
+                }
             }
         }
         s
@@ -499,43 +616,82 @@ impl Tables {
         let esc = |t: &str| t.replace('_', "\\_").replace('&', "\\&");
         let col = |c: &str| c.replace("<=", "$\\le$");
         let mut s = String::new();
-        for t in &self.methods {
-            let _ = writeln!(
-                s,
-                "\\begin{{table}}\n\\centering\n\\caption{{{}: mean geodesic error per class and strength.}}\n\\begin{{tabular}}{{lrrrrr}}\n\\hline",
-                esc(&t.method)
-            );
-            let cols: Vec<String> = COLUMNS.iter().map(|c| col(c)).collect();
-            let _ = writeln!(s, " & {} \\\\\n\\hline", cols.join(" & "));
-            for (r, row) in t.cells.iter().enumerate() {
-                if r == Class::ALL.len() {
-                    s.push_str("\\hline\n");
+        for part in self.printed() {
+            match part {
+                Printed::Method { table: t, .. } => {
+                    let _ = writeln!(
+                        s,
+                        "\\begin{{table}}\n\\centering\n\\caption{{{}: mean geodesic error per class and strength.}}\n\\begin{{tabular}}{{lrrrrr}}\n\\hline",
+                        esc(&t.method)
+                    );
+                    let cols: Vec<String> = COLUMNS.iter().map(|c| col(c)).collect();
+                    let _ = writeln!(s, " & {} \\\\\n\\hline", cols.join(" & "));
+                    for (r, row) in t.cells.iter().enumerate() {
+                        if r == Class::ALL.len() {
+                            s.push_str("\\hline\n");
+                        }
+                        let cells: Vec<String> = row
+                            .iter()
+                            .map(|c| c.text(self.measure.decimals()))
+                            .collect();
+                        let _ = writeln!(s, "{} & {} \\\\", titles[r], cells.join(" & "));
+                    }
+                    s.push_str("\\hline\n\\end{tabular}\n\\end{table}\n\n");
                 }
-                let cells: Vec<String> = row
-                    .iter()
-                    .map(|c| c.text(self.measure.decimals()))
-                    .collect();
-                let _ = writeln!(s, "{} & {} \\\\", titles[r], cells.join(" & "));
+                Printed::Winners { of, rows, .. } => {
+                    let _ = writeln!(
+                        s,
+                        "\\begin{{table}}\n\\centering\n\\caption{{{}.}}\n\\begin{{tabular}}{{llll}}\n\\hline\n & 1 & {} & {} \\\\\n\\hline",
+                        esc(of.caption()),
+                        col("<=3"),
+                        col("<=5")
+                    );
+                    for (r, w) in rows.iter().enumerate() {
+                        let _ = writeln!(
+                            s,
+                            "{} & {} \\\\",
+                            titles[r],
+                            w.iter().map(|x| esc(x)).collect::<Vec<_>>().join(" & ")
+                        );
+                    }
+                    s.push_str("\\hline\n\\end{tabular}\n\\end{table}\n");
+                    if of == WinnersOf::Paper {
+                        s.push('\n');
+                    }
+                }
             }
-            s.push_str("\\hline\n\\end{tabular}\n\\end{table}\n\n");
         }
-        let _ = writeln!(
-            s,
-            "\\begin{{table}}\n\\centering\n\\caption{{Winning methods per class.}}\n\\begin{{tabular}}{{llll}}\n\\hline\n & 1 & {} & {} \\\\\n\\hline",
-            col("<=3"),
-            col("<=5")
-        );
-        for (r, w) in self.winners.iter().enumerate() {
-            let _ = writeln!(
-                s,
-                "{} & {} \\\\",
-                titles[r],
-                w.iter().map(|x| esc(x)).collect::<Vec<_>>().join(" & ")
-            );
-        }
-        s.push_str("\\hline\n\\end{tabular}\n\\end{table}\n");
         s
     }
+}
+
+/// Per row, the methods of `tables` with the best cell at strength 1, <=3
+/// and <=5 (ties at the measure's decimals listed together).
+fn winners_among(tables: &[&MethodTable], measure: Measure) -> Vec<[String; 3]> {
+    (0..=Class::ALL.len())
+        .map(|row| {
+            WINNER_COLUMNS.map(|col| {
+                let vals: Vec<(&str, f64)> = tables
+                    .iter()
+                    .filter_map(|t| t.cells[row][col].mean.map(|v| (t.method.as_str(), v)))
+                    .collect();
+                let scale = 10f64.powi(measure.decimals() as i32);
+                let round = |v: f64| {
+                    let r = (v * scale).round() as i64;
+                    if measure.higher_is_better() { -r } else { r }
+                };
+                match vals.iter().map(|&(_, v)| round(v)).min() {
+                    None => "-".to_string(),
+                    Some(best) => vals
+                        .iter()
+                        .filter(|&&(_, v)| round(v) == best)
+                        .map(|&(m, _)| m)
+                        .collect::<Vec<_>>()
+                        .join(","),
+                }
+            })
+        })
+        .collect()
 }
 
 /// The pointwise mean of the curves of equal, non-zero length (others

@@ -306,6 +306,53 @@ fn table_six_lists_ties_at_two_decimals() {
 }
 
 #[test]
+fn the_papers_methods_come_first_with_their_own_winners() {
+    let expected = keys(&[1], &[Class::Scale]);
+    let mut records = Vec::new();
+    for k in 1..=5u8 {
+        let pair = format!("0001.scale.{k}");
+        records.push(rec("fm", &pair, Some(0.5)));
+        records.push(rec("sm1", &pair, Some(2.0)));
+        records.push(rec("gmds", &pair, Some(1.0)));
+    }
+    let row = Class::ALL.iter().position(|&c| c == Class::Scale).unwrap();
+    // Given fm first: the paper's methods are still Tables 1-2, their
+    // winners Table 3 (gmds, not fm), fm Table 4, all the winners Table 5.
+    let methods: Vec<String> = ["fm", "sm1", "gmds"].map(String::from).to_vec();
+    let t = Tables::new(&records, &methods, &expected);
+    let order: Vec<&str> = t.methods.iter().map(|m| m.method.as_str()).collect();
+    assert_eq!(order, ["sm1", "gmds", "fm"]);
+    assert_eq!(
+        t.paper_winners[row],
+        ["gmds", "gmds", "gmds"].map(String::from)
+    );
+    assert_eq!(t.winners[row], ["fm", "fm", "fm"].map(String::from));
+    let md = t.to_markdown();
+    let titles: Vec<&str> = md.lines().filter(|l| l.starts_with("Table ")).collect();
+    assert_eq!(
+        titles,
+        [
+            "Table 1. sm1: mean geodesic error D per class, strength 1 to <=5.",
+            "Table 2. gmds: mean geodesic error D per class, strength 1 to <=5.",
+            "Table 3. Winning methods per class among the paper's methods.",
+            "Table 4. fm: mean geodesic error D per class, strength 1 to <=5.",
+            "Table 5. Winning methods per class among all methods.",
+        ]
+    );
+    let csv = t.to_csv();
+    assert!(csv.contains("3,paper-winners,Scale,<=5,\"gmds\""), "{csv}");
+    assert!(csv.contains("4,fm,Scale,<=5,0.500000"), "{csv}");
+    assert!(csv.contains("5,winners,Scale,<=5,\"fm\""), "{csv}");
+    // The paper's methods alone: one winners table, numbered after them.
+    let paper: Vec<String> = ["sm1", "gmds"].map(String::from).to_vec();
+    let t = Tables::new(&records, &paper, &expected);
+    assert!(t.paper_winners.is_empty());
+    let md = t.to_markdown();
+    assert!(md.contains("Table 3. Winning methods per class.\n"), "{md}");
+    assert!(!md.contains("Table 4"), "{md}");
+}
+
+#[test]
 fn estimated_pairs_are_marked_and_counted() {
     let methods = vec!["a".to_string()];
     let expected = keys(&[1, 2], &[Class::Isometry]);

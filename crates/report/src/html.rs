@@ -5,7 +5,9 @@ use crate::colour::{ErrorScale, scale_stops};
 use crate::{Contents, RunPicture};
 use base64::Engine as _;
 use benchmark::Evaluation;
-use benchmark::tables::{COLUMNS, Record, Status, Tables, WINNER_COLUMNS, row_titles};
+use benchmark::tables::{
+    COLUMNS, Printed, Record, Status, Tables, WINNER_COLUMNS, WinnersOf, row_titles,
+};
 use dataset::Class;
 use std::fmt::Write as _;
 
@@ -121,48 +123,56 @@ fn measure_tables(s: &mut String, t: &Tables) {
     let titles = row_titles();
     let decimals = t.measure.decimals();
     let tag = t.measure.name();
-    for (i, m) in t.methods.iter().enumerate() {
-        let _ = write!(
-            s,
-            "<table class=\"t\" data-table=\"{tag}-{}\"><caption>Table {}. {}: {}</caption>\
-             <thead><tr><th></th>",
-            i + 1,
-            i + 1,
-            escape(&m.method),
-            escape(t.measure.title())
-        );
-        for col in COLUMNS {
-            let _ = write!(s, "<th>{}</th>", escape(col));
-        }
-        s.push_str("</tr></thead><tbody>");
-        for (r, row) in m.cells.iter().enumerate() {
-            let _ = write!(s, "<tr><td>{}</td>", escape(titles[r]));
-            for cell in row {
-                let _ = write!(s, "<td>{}</td>", escape(&cell.text(decimals)));
+    for part in t.printed() {
+        match part {
+            Printed::Method { number, table: m } => {
+                let _ = write!(
+                    s,
+                    "<table class=\"t\" data-table=\"{tag}-{number}\"><caption>Table {number}. {}: {}</caption>\
+                     <thead><tr><th></th>",
+                    escape(&m.method),
+                    escape(t.measure.title())
+                );
+                for col in COLUMNS {
+                    let _ = write!(s, "<th>{}</th>", escape(col));
+                }
+                s.push_str("</tr></thead><tbody>");
+                for (r, row) in m.cells.iter().enumerate() {
+                    let _ = write!(s, "<tr><td>{}</td>", escape(titles[r]));
+                    for cell in row {
+                        let _ = write!(s, "<td>{}</td>", escape(&cell.text(decimals)));
+                    }
+                    s.push_str("</tr>");
+                }
+                s.push_str("</tbody></table>\n");
             }
-            s.push_str("</tr>");
+            Printed::Winners { number, of, rows } => {
+                let which = if of == WinnersOf::Paper {
+                    "paper-winners"
+                } else {
+                    "winners"
+                };
+                let _ = write!(
+                    s,
+                    "<table class=\"t\" data-table=\"{tag}-{which}\"><caption>Table {number}. {}\
+                     </caption><thead><tr><th></th>",
+                    escape(of.caption())
+                );
+                for col in WINNER_COLUMNS {
+                    let _ = write!(s, "<th>{}</th>", escape(COLUMNS[col]));
+                }
+                s.push_str("</tr></thead><tbody>");
+                for (r, w) in rows.iter().enumerate() {
+                    let _ = write!(s, "<tr><td>{}</td>", escape(titles[r]));
+                    for name in w {
+                        let _ = write!(s, "<td>{}</td>", escape(name));
+                    }
+                    s.push_str("</tr>");
+                }
+                s.push_str("</tbody></table>\n");
+            }
         }
-        s.push_str("</tbody></table>\n");
     }
-    let n = t.methods.len();
-    let _ = write!(
-        s,
-        "<table class=\"t\" data-table=\"{tag}-winners\"><caption>Table {}. Winning methods per \
-         class</caption><thead><tr><th></th>",
-        n + 1
-    );
-    for col in WINNER_COLUMNS {
-        let _ = write!(s, "<th>{}</th>", escape(COLUMNS[col]));
-    }
-    s.push_str("</tr></thead><tbody>");
-    for (r, w) in t.winners.iter().enumerate() {
-        let _ = write!(s, "<tr><td>{}</td>", escape(titles[r]));
-        for name in w {
-            let _ = write!(s, "<td>{}</td>", escape(name));
-        }
-        s.push_str("</tr>");
-    }
-    s.push_str("</tbody></table>\n");
 }
 
 fn curves_section(s: &mut String, c: &Contents<'_>) {
