@@ -59,7 +59,8 @@ fn real_isometry_pairs_are_matched() {
         eprintln!("{}{tag} average {avg:.3} over {} pairs", m.name(), d.len());
         if i < 2 {
             assert_eq!(d.len(), 10);
-            assert!(avg < 0.5, "{}: average error {avg}", m.name());
+            // The paper's 0.00: every pair within half a hundredth.
+            assert!(d.iter().all(|&v| v < 0.005), "{}: errors {d:?}", m.name());
         }
     }
 }
