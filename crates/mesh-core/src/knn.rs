@@ -108,61 +108,22 @@ impl NearestNeighbors {
         assert_eq!(q.len(), self.dim, "query dimension");
         // The same visit as `knn(q, 1)` (so the same answer, ties included),
         // without its heap.
-        let mut best = (f64::INFINITY, u32::MAX);
-        if self.nodes.is_empty() {
-            self.scan_nearest(q, 0, self.ids.len(), &mut best);
-        } else if !self.ids.is_empty() {
-            self.search_nearest(0, q, &mut best);
-        }
+        let mut best = Best(f64::INFINITY, u32::MAX);
+        self.visit(q, &mut best);
         (best.1 != u32::MAX).then(|| (self.ids[best.1 as usize], best.0))
-    }
-
-    fn scan_nearest(&self, q: &[f64], start: usize, end: usize, best: &mut (f64, u32)) {
-        for i in start..end {
-            let p = &self.points[i * self.dim..(i + 1) * self.dim];
-            let d: f64 = p.iter().zip(q).map(|(a, b)| (a - b) * (a - b)).sum();
-            if d.is_finite() && (best.1 == u32::MAX || d < best.0) {
-                *best = (d, i as u32);
-            }
-        }
-    }
-
-    fn search_nearest(&self, node: usize, q: &[f64], best: &mut (f64, u32)) {
-        match self.nodes[node] {
-            Node::Leaf { start, end } => self.scan_nearest(q, start as usize, end as usize, best),
-            Node::Split {
-                dim,
-                value,
-                left,
-                right,
-            } => {
-                let diff = q[dim as usize] - value;
-                let (near, far) = if diff < 0.0 {
-                    (left, right)
-                } else {
-                    (right, left)
-                };
-                self.search_nearest(near as usize, q, best);
-                if diff * diff < best.0 {
-                    self.search_nearest(far as usize, q, best);
-                }
-            }
-        }
     }
 
     /// The `k` nearest points to `q`, nearest first, as `(index, squared distance)`.
     pub fn knn(&self, q: &[f64], k: usize) -> Vec<(u32, f64)> {
         assert_eq!(q.len(), self.dim, "query dimension");
-        let mut heap: BinaryHeap<Cand> = BinaryHeap::with_capacity(k + 1);
+        let heap: BinaryHeap<Cand> = BinaryHeap::with_capacity(k + 1);
         if k == 0 || self.ids.is_empty() {
             return Vec::new();
         }
-        if self.nodes.is_empty() {
-            self.scan(q, k, 0, self.ids.len(), &mut heap);
-        } else {
-            self.search(0, q, k, &mut heap);
-        }
-        let mut out: Vec<(u32, f64)> = heap
+        let mut found = KBest { k, heap };
+        self.visit(q, &mut found);
+        let mut out: Vec<(u32, f64)> = found
+            .heap
             .into_iter()
             .map(|c| (self.ids[c.1 as usize], c.0))
             .collect();
@@ -186,27 +147,30 @@ impl NearestNeighbors {
             .collect()
     }
 
-    fn scan(&self, q: &[f64], k: usize, start: usize, end: usize, heap: &mut BinaryHeap<Cand>) {
+    /// Offer every point near `q` to `found`: the whole set by brute force,
+    /// or the kd-tree's leaves, a far side only while it may hold a point
+    /// nearer than `found`'s bound.
+    fn visit(&self, q: &[f64], found: &mut impl Found) {
+        if self.nodes.is_empty() {
+            self.scan(q, 0, self.ids.len(), found);
+        } else if !self.ids.is_empty() {
+            self.search(0, q, found);
+        }
+    }
+
+    fn scan(&self, q: &[f64], start: usize, end: usize, found: &mut impl Found) {
         for i in start..end {
             let p = &self.points[i * self.dim..(i + 1) * self.dim];
             let d: f64 = p.iter().zip(q).map(|(a, b)| (a - b) * (a - b)).sum();
-            if !d.is_finite() {
-                continue;
-            }
-            if heap.len() < k {
-                heap.push(Cand(d, i as u32));
-            } else if let Some(top) = heap.peek()
-                && d < top.0
-            {
-                heap.pop();
-                heap.push(Cand(d, i as u32));
+            if d.is_finite() {
+                found.offer(d, i as u32);
             }
         }
     }
 
-    fn search(&self, node: usize, q: &[f64], k: usize, heap: &mut BinaryHeap<Cand>) {
+    fn search(&self, node: usize, q: &[f64], found: &mut impl Found) {
         match self.nodes[node] {
-            Node::Leaf { start, end } => self.scan(q, k, start as usize, end as usize, heap),
+            Node::Leaf { start, end } => self.scan(q, start as usize, end as usize, found),
             Node::Split {
                 dim,
                 value,
@@ -219,17 +183,61 @@ impl NearestNeighbors {
                 } else {
                     (right, left)
                 };
-                self.search(near as usize, q, k, heap);
-                let worst = if heap.len() < k {
-                    f64::INFINITY
-                } else {
-                    heap.peek().map_or(f64::INFINITY, |c| c.0)
-                };
-                if diff * diff < worst {
-                    self.search(far as usize, q, k, heap);
+                self.search(near as usize, q, found);
+                if diff * diff < found.bound() {
+                    self.search(far as usize, q, found);
                 }
             }
         }
+    }
+}
+
+/// What a search collects: it is offered points (squared distance, position
+/// in the reordered set) and bounds the distance still worth visiting.
+trait Found {
+    fn offer(&mut self, d: f64, i: u32);
+    fn bound(&self) -> f64;
+}
+
+/// The `k` nearest so far, in a max-heap.
+struct KBest {
+    k: usize,
+    heap: BinaryHeap<Cand>,
+}
+
+impl Found for KBest {
+    fn offer(&mut self, d: f64, i: u32) {
+        if self.heap.len() < self.k {
+            self.heap.push(Cand(d, i));
+        } else if let Some(top) = self.heap.peek()
+            && d < top.0
+        {
+            self.heap.pop();
+            self.heap.push(Cand(d, i));
+        }
+    }
+
+    fn bound(&self) -> f64 {
+        if self.heap.len() < self.k {
+            f64::INFINITY
+        } else {
+            self.heap.peek().map_or(f64::INFINITY, |c| c.0)
+        }
+    }
+}
+
+/// The nearest so far (`u32::MAX` for none yet).
+struct Best(f64, u32);
+
+impl Found for Best {
+    fn offer(&mut self, d: f64, i: u32) {
+        if self.1 == u32::MAX || d < self.0 {
+            *self = Best(d, i);
+        }
+    }
+
+    fn bound(&self) -> f64 {
+        self.0
     }
 }
 

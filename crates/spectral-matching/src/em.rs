@@ -55,9 +55,7 @@ pub fn procrustes(x: &[f64], y: &[f64], k: usize, map: &[u32]) -> Vec<f64> {
 /// `U V^T` for `B = U S V^T` (row-major `k x k`); the identity if the SVD fails.
 fn orthogonal_part(b: &[f64], k: usize) -> Vec<f64> {
     let bm = Mat::<f64>::from_fn(k, k, |i, j| b[i * k + j]);
-    let mut r: Vec<f64> = (0..k * k)
-        .map(|i| if i / k == i % k { 1.0 } else { 0.0 })
-        .collect();
+    let mut r = identity(k);
     if let Ok(svd) = bm.svd() {
         let (u, v) = (svd.U(), svd.V());
         for i in 0..k {

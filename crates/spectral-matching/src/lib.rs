@@ -88,6 +88,13 @@ pub fn samples(shape: &Shape) -> Result<Arc<Vec<u32>>, MatchError> {
     })
 }
 
+/// The rows `idx` of the row-major `n x dim` embedding `e`.
+fn rows_of(e: &[f64], dim: usize, idx: &[u32]) -> Vec<f64> {
+    idx.iter()
+        .flat_map(|&v| e[v as usize * dim..v as usize * dim + dim].iter().copied())
+        .collect()
+}
+
 /// The transform of Y's own embedding that an alignment followed by the
 /// registration's `r` amounts to: `R A` with `A` the alignment's signed
 /// permutation (row-major `k x k`).
@@ -220,11 +227,8 @@ impl Matcher for SpectralMatcher {
         let a = align::align(&x, &y, k, p.bins);
         // Deterministic farthest-point subsamples (in space) of both shapes.
         let (ix, iy) = (samples(null)?, samples(target)?);
-        let rows = |e: &[f64], dim: usize, idx: &[u32], count: usize| -> Vec<f64> {
-            idx.iter()
-                .take(count)
-                .flat_map(|&v| e[v as usize * dim..v as usize * dim + dim].iter().copied())
-                .collect()
+        let rows = |e: &[f64], dim: usize, idx: &[u32], count: usize| {
+            rows_of(e, dim, &idx[..idx.len().min(count)])
         };
         // The densities fix neither the order of near-degenerate eigenvectors
         // nor a sign where the density is symmetric: every order and sign of
@@ -311,11 +315,6 @@ impl Refinement {
         iy: &[u32],
     ) -> Result<Self, MatchError> {
         let p = &sm.params;
-        let rows = |e: &[f64], dim: usize, idx: &[u32]| -> Vec<f64> {
-            idx.iter()
-                .flat_map(|&v| e[v as usize * dim..v as usize * dim + dim].iter().copied())
-                .collect()
-        };
         let mut dims = vec![p.k];
         while dims[dims.len() - 1] < p.refine_k {
             dims.push((dims[dims.len() - 1] + p.refine_step).min(p.refine_k));
@@ -328,8 +327,8 @@ impl Refinement {
             stages.push(Stage {
                 dim,
                 tree: NearestNeighbors::new(&x, dim),
-                x_sub: rows(&x, dim, ix),
-                y_sub: rows(&y, dim, iy),
+                x_sub: rows_of(&x, dim, ix),
+                y_sub: rows_of(&y, dim, iy),
                 x,
             });
             target_last = y;
