@@ -2,7 +2,7 @@
 //! default dataset.
 
 use anyhow::{Context, Result, bail};
-use creatures::{Creature, CreatureParams};
+use creatures::{Creature, CreatureParams, Version};
 use dataset::{Dataset, NullShape, Transformed, generate, layout::symmetry_of, write_shape};
 use mesh_core::{TriMesh, io};
 use std::path::{Path, PathBuf};
@@ -38,6 +38,10 @@ pub struct GenerateArgs {
     /// Seed of every random choice.
     #[arg(long, default_value_t = DEFAULT_SEED)]
     seed: u64,
+    /// Version of the creatures (1: the first biped, nearly symmetric front
+    /// to back; 2: the biped with a front).
+    #[arg(long, default_value_t = Version::default())]
+    dataset_version: Version,
     /// Accept a null without mirror symmetry: its symmetry map is then the
     /// identity (the error measure then uses the ground truth alone).
     #[arg(long)]
@@ -45,7 +49,8 @@ pub struct GenerateArgs {
 }
 
 /// Vertex count of the default dataset's creatures (the nearest the
-/// subdivision reaches: biped 3,554, quadruped 3,842, longneck 4,578).
+/// subdivision reaches: biped 4,322 (3,554 in version 1), quadruped 3,842,
+/// longneck 4,578).
 pub const DEFAULT_VERTICES: usize = 3000;
 /// Seed of the default dataset.
 pub const DEFAULT_SEED: u64 = 2010;
@@ -113,12 +118,12 @@ fn isometry_report(null: &NullShape, shapes: &[Transformed]) -> Vec<serde_json::
 /// A creature, generated as shape `id` into `out`.
 fn generate_creature(
     c: Creature,
-    vertices: usize,
-    seed: u64,
+    params: &CreatureParams,
     id: u16,
     out: &Path,
 ) -> Result<serde_json::Value> {
-    let built = creatures::build(c, &CreatureParams { vertices, seed })?;
+    let built = creatures::build(c, params)?;
+    let seed = params.seed;
     let mut report = generate_shape(
         c.name(),
         built.null,
@@ -129,22 +134,28 @@ fn generate_creature(
         false,
     )?;
     report["poses"] = serde_json::json!(built.pose_names);
+    report["creatures_version"] = serde_json::json!(params.version.number());
     Ok(report)
 }
 
 /// Write the default dataset (the three creatures as shapes 1, 2, 3) into `out`.
-pub fn write_default(vertices: usize, seed: u64, out: &Path) -> Result<Vec<serde_json::Value>> {
+pub fn write_default(params: &CreatureParams, out: &Path) -> Result<Vec<serde_json::Value>> {
     Creature::ALL
         .iter()
         .enumerate()
-        .map(|(i, &c)| generate_creature(c, vertices, seed, i as u16 + 1, out))
+        .map(|(i, &c)| generate_creature(c, params, i as u16 + 1, out))
         .collect()
 }
 
 pub fn run(a: &GenerateArgs) -> Result<serde_json::Value> {
+    let params = CreatureParams {
+        vertices: a.vertices,
+        seed: a.seed,
+        version: a.dataset_version,
+    };
     if a.default {
         let start = Instant::now();
-        let shapes = write_default(a.vertices, a.seed, &a.out)?;
+        let shapes = write_default(&params, &a.out)?;
         return Ok(serde_json::json!({
             "out": a.out.display().to_string(),
             "shapes": shapes,
@@ -155,7 +166,7 @@ pub fn run(a: &GenerateArgs) -> Result<serde_json::Value> {
         bail!("--id is needed");
     };
     if let Some(c) = a.creature {
-        return generate_creature(c, a.vertices, a.seed, id, &a.out);
+        return generate_creature(c, &params, id, &a.out);
     }
     let Some(null) = &a.null else {
         bail!("one of --null, --creature or --default is needed");
@@ -218,11 +229,14 @@ const COMPLETE: &str = "COMPLETE";
 /// directory renamed into place when complete, so an interrupted generation
 /// is never mistaken for a dataset). Returns its directory and whether it was
 /// generated now.
-pub fn ensure_default(cache: Option<&Path>, vertices: usize, seed: u64) -> Result<(PathBuf, bool)> {
+pub fn ensure_default(cache: Option<&Path>, params: &CreatureParams) -> Result<(PathBuf, bool)> {
     let root = cache_root(cache);
     let dir = root.join(format!(
-        "default-v{}-n{vertices}-s{seed}",
-        env!("CARGO_PKG_VERSION")
+        "default-v{}-d{}-n{}-s{}",
+        env!("CARGO_PKG_VERSION"),
+        params.version.number(),
+        params.vertices,
+        params.seed
     ));
     if dir.join(COMPLETE).is_file() {
         return Ok((dir, false));
@@ -236,7 +250,7 @@ pub fn ensure_default(cache: Option<&Path>, vertices: usize, seed: u64) -> Resul
             .unwrap_or_default()
     ));
     let _ = std::fs::remove_dir_all(&tmp);
-    let reports = write_default(vertices, seed, &tmp)?;
+    let reports = write_default(params, &tmp)?;
     io::write_atomically(&tmp.join(COMPLETE), |w| {
         use std::io::Write;
         writeln!(
@@ -279,6 +293,9 @@ pub struct RenderArgs {
     /// Target vertex count of the creature.
     #[arg(long, default_value_t = DEFAULT_VERTICES)]
     vertices: usize,
+    /// Version of the creature.
+    #[arg(long, default_value_t = Version::default())]
+    dataset_version: Version,
     /// Image height in pixels.
     #[arg(long, default_value_t = 240)]
     height: usize,
@@ -295,6 +312,7 @@ pub fn render(a: &RenderArgs) -> Result<serde_json::Value> {
                 &CreatureParams {
                     vertices: a.vertices,
                     seed: DEFAULT_SEED,
+                    version: a.dataset_version,
                 },
             )?;
             std::iter::once(b.null).chain(b.poses).collect()

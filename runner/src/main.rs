@@ -92,6 +92,10 @@ enum Command {
         /// or ~/.cache/shrec10-rs).
         #[arg(long)]
         cache: Option<PathBuf>,
+        /// Version of the creatures (1: the first biped, nearly symmetric
+        /// front to back; 2: the biped with a front).
+        #[arg(long, default_value_t = creatures::Version::default())]
+        dataset_version: creatures::Version,
     },
     /// Draw meshes (or a creature and its poses) side by side into a PNG.
     Render(generate::RenderArgs),
@@ -271,10 +275,16 @@ fn main() -> ExitCode {
         } => geodesic(file, source, *method, out.as_ref()).map(|()| None),
         Command::Generate(args) => generate::run(args).map(Some),
         Command::DatasetInfo { dir } => generate::dataset_info(dir).map(Some),
-        Command::DefaultDataset { cache } => generate::ensure_default(
+        Command::DefaultDataset {
+            cache,
+            dataset_version,
+        } => generate::ensure_default(
             cache.as_deref(),
-            generate::DEFAULT_VERTICES,
-            generate::DEFAULT_SEED,
+            &creatures::CreatureParams {
+                vertices: generate::DEFAULT_VERTICES,
+                seed: generate::DEFAULT_SEED,
+                version: *dataset_version,
+            },
         )
         .map(|(dir, made)| {
             Some(serde_json::json!({"dir": dir.display().to_string(), "generated": made}))

@@ -62,6 +62,10 @@ pub struct SweepArgs {
     /// Seed of the default dataset.
     #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
+    /// Version of the default dataset's creatures (1: the first biped,
+    /// nearly symmetric front to back; 2: the biped with a front).
+    #[arg(long, default_value_t = creatures::Version::default())]
+    pub dataset_version: creatures::Version,
     /// Vertices of a dense map evaluated: `all` (every vertex, exactly;
     /// past the work budget a random sample with its standard error) or a
     /// count (a farthest-point sample).
@@ -164,7 +168,14 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
     let data_dir = match &a.data {
         Some(d) => d.clone(),
         None => {
-            let (dir, made) = ensure_default(a.cache.as_deref(), DEFAULT_VERTICES, a.seed)?;
+            let (dir, made) = ensure_default(
+                a.cache.as_deref(),
+                &creatures::CreatureParams {
+                    vertices: DEFAULT_VERTICES,
+                    seed: a.seed,
+                    version: a.dataset_version,
+                },
+            )?;
             if !a.quiet {
                 eprintln!(
                     "default dataset: {} ({})",

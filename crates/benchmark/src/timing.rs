@@ -20,6 +20,7 @@ pub fn timing_pairs(shrec10: Option<&Path>, real_shapes: &[u16]) -> Result<Vec<T
         &CreatureParams {
             vertices: 25000,
             seed: 2010,
+            ..CreatureParams::default()
         },
     )?;
     let n = b.null.n_vertices();

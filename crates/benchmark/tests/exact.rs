@@ -102,6 +102,7 @@ fn exact_d_on_a_permuted_copy_equals_the_brute_force() {
     let params = creatures::CreatureParams {
         vertices: 2000,
         seed: 3,
+        ..creatures::CreatureParams::default()
     };
     let p = creatures::permuted_copy(creatures::Creature::Biped, &params, 11).unwrap();
     // Vertex i of Y is vertex order[i] of X: that is the ground truth.

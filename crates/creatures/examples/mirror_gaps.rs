@@ -5,8 +5,11 @@
 //! bottom (y).
 //!
 //!     cargo run --release -p creatures --example mirror_gaps [VERTICES [DIR]]
+//!     cargo run --release -p creatures --example mirror_gaps MESH...
 //!
-//! With `DIR`, each null is also written there as `NAME.off`.
+//! With `DIR`, each null is also written there as `NAME.off`; given meshes
+//! (any file with an extension), the same figures for each of them (e.g.
+//! TOSCA's david0, to compare with a real human).
 
 #![allow(clippy::unwrap_used)] // an example: a failure ends it
 
@@ -14,6 +17,21 @@ use creatures::{Creature, CreatureParams};
 use mesh_core::symmetry::{Axis, mirror_gap};
 
 fn main() {
+    let files: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| std::path::Path::new(a).extension().is_some())
+        .collect();
+    if !files.is_empty() {
+        for f in files {
+            let mesh = mesh_core::io::read_mesh(&f).unwrap();
+            let [x, y, z] = [Axis::X, Axis::Y, Axis::Z].map(|a| mirror_gap(&mesh, a));
+            println!(
+                "{f}: {} vertices; reflected in x {x:.2}, y {y:.2}, z {z:.2} mean edges",
+                mesh.n_vertices()
+            );
+        }
+        return;
+    }
     let vertices = std::env::args().nth(1).map_or(3000, |s| s.parse().unwrap());
     let dir = std::env::args().nth(2).map(std::path::PathBuf::from);
     for c in Creature::ALL {
@@ -22,6 +40,7 @@ fn main() {
             &CreatureParams {
                 vertices,
                 seed: 2010,
+                ..CreatureParams::default()
             },
         )
         .unwrap();

@@ -166,6 +166,55 @@ pub fn biped() -> Body {
     b.done()
 }
 
+/// The humanoid with a front (the default dataset from version 2): the
+/// chest and belly rounder than the back, the buttocks behind, the upper
+/// body, neck and head carried forward of the hips, the upper arms hanging
+/// close to the body and the forearms held forward from the elbows (as if
+/// reaching for something), longer feet. Reflected front to back, its null
+/// lies far from itself (as a human's does; [`biped`] is nearly symmetric
+/// front to back), and each elbow comes within a few edges of its own waist,
+/// which is where the topology class welds. The same chains and joint rings
+/// as [`biped`].
+pub fn biped_with_front() -> Body {
+    let (lo, hi) = ([-16.0, 90.0, -10.0], [16.0, 150.0, 10.0]);
+    let round = rounded(lo, hi, 0.5);
+    let torso = move |p: Vec3| {
+        let p = round(p);
+        let t = (p[1] - 90.0) / 60.0;
+        let f = 1.0 - 0.15 * (1.0 - (2.0 * (t - 0.35)).powi(2)).max(0.0) + 0.05 * t.powi(4);
+        let bump = |c: f64, w: f64| (-((t - c) / w).powi(2)).exp();
+        // Front (z > 0): chest and belly; back: flatter, buttocks low.
+        let z = if p[2] > 0.0 {
+            p[2] * (1.0 + 0.7 * bump(0.72, 0.16))
+        } else {
+            p[2] * (0.7 + 0.6 * bump(0.0, 0.14))
+        };
+        // The upper body carried forward of the hips.
+        [p[0] * f, p[1], z * (0.9 + 0.1 * f) + 12.0 * t * t]
+    };
+    let mut b = Builder::new(lo, hi, [4, 6, 2], torso);
+    let mut leg = steps([0.08, -1.0, 0.0], 11.0, &[0.85, 0.97, 0.95, 0.92]);
+    leg.extend(steps([0.03, -1.0, 0.0], 11.0, &[0.95, 0.95, 0.9, 0.85]));
+    leg.push(Step::new([0.0, -0.6, 1.0], 6.0, 0.95));
+    leg.extend(steps([0.0, -0.1, 1.0], 11.0, &[0.85, 0.8, 0.65]));
+    b.pair(["leg.r", "leg.l"], Side::YMin, 2..4, 0..2, &leg);
+    let mut arm = vec![Step::new([1.0, -0.2, 0.0], 7.0, 0.6)];
+    arm.extend(steps([-0.15, -1.0, 0.0], 10.0, &[0.95, 0.97, 0.95]));
+    arm.extend(steps([0.1, -0.25, 1.0], 11.0, &[0.92, 0.95, 0.9]));
+    arm.extend(steps([0.05, -0.15, 1.0], 11.0, &[1.05, 0.8, 0.55]));
+    b.pair(["arm.r", "arm.l"], Side::XMax, 4..6, 0..2, &arm);
+    let head = [
+        Step::new([0.0, 1.0, 0.9], 5.0, 0.6),
+        Step::new([0.0, 1.0, 0.9], 5.0, 1.0),
+        Step::new([0.0, 1.0, 0.6], 6.0, 1.6),
+        Step::new([0.0, 1.0, 0.3], 9.0, 1.05),
+        Step::new([0.0, 1.0, 0.0], 9.0, 0.95),
+        Step::new([0.0, 1.0, -0.2], 5.0, 0.6),
+    ];
+    b.centre("head", Side::YMax, 0..2, 1..3, &head);
+    b.done()
+}
+
 /// Proportions of a four-legged body.
 struct Quad {
     half_width: f64,

@@ -18,6 +18,10 @@
 //!    and triangulation.
 //! 5. Scale: every creature is scaled to a fixed size (square root of area),
 //!    on TOSCA's scale.
+//!
+//! The bodies have versions ([`Version`]): a version and a seed give the
+//! same creatures again, so a dataset made of them stays reproducible when
+//! a later version changes a body.
 
 pub mod body;
 pub mod cage;
@@ -64,12 +68,13 @@ impl Creature {
         }
     }
 
-    /// The cage and chains.
-    pub fn body(self) -> body::Body {
-        match self {
-            Creature::Biped => body::biped(),
-            Creature::Quadruped => body::quadruped(),
-            Creature::LongNeck => body::long_neck(),
+    /// The cage and chains of `version`.
+    pub fn body(self, version: Version) -> body::Body {
+        match (self, version) {
+            (Creature::Biped, Version::V1) => body::biped(),
+            (Creature::Biped, Version::V2) => body::biped_with_front(),
+            (Creature::Quadruped, _) => body::quadruped(),
+            (Creature::LongNeck, _) => body::long_neck(),
         }
     }
 
@@ -102,6 +107,50 @@ impl FromStr for Creature {
     }
 }
 
+/// Versions of the creatures, and so of the default dataset made of them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Version {
+    /// The first: a biped nearly symmetric front to back (its null
+    /// reflected front to back 1.35 mean edges from itself at 3,000
+    /// vertices), so every intrinsic method could exchange its front and
+    /// back.
+    V1,
+    /// The biped with a front ([`body::biped_with_front`]); the quadruped
+    /// and the long neck as in version 1.
+    #[default]
+    V2,
+}
+
+impl Version {
+    /// Every version, oldest first.
+    pub const ALL: [Version; 2] = [Version::V1, Version::V2];
+
+    /// The version's number.
+    pub fn number(self) -> u32 {
+        match self {
+            Version::V1 => 1,
+            Version::V2 => 2,
+        }
+    }
+}
+
+impl fmt::Display for Version {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.number())
+    }
+}
+
+impl FromStr for Version {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Version::ALL
+            .into_iter()
+            .find(|v| v.number().to_string() == s)
+            .ok_or_else(|| format!("unknown creatures version `{s}` (expected 1 or 2)"))
+    }
+}
+
 /// Build parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CreatureParams {
@@ -111,6 +160,8 @@ pub struct CreatureParams {
     /// Seed of the variations: body proportions within 3% per axis and each
     /// pose angle within 15%.
     pub seed: u64,
+    /// Version of the bodies (default the latest).
+    pub version: Version,
 }
 
 impl Default for CreatureParams {
@@ -118,6 +169,7 @@ impl Default for CreatureParams {
         Self {
             vertices: 6000,
             seed: 2010,
+            version: Version::default(),
         }
     }
 }
@@ -238,7 +290,7 @@ fn symmetrize(pos: &mut [Vec3], tolerance: f64) -> Result<(), MeshError> {
 /// Build `creature` and its poses.
 pub fn build(creature: Creature, params: &CreatureParams) -> Result<Built, MeshError> {
     params.validate()?;
-    let mut body = creature.body();
+    let mut body = creature.body(params.version);
     let mut rng = SplitMix(params.seed ^ (creature as u64).wrapping_mul(0xA24B_AED4_963E_E407));
     let stretch = [
         rng.around_one(0.03),

@@ -12,6 +12,7 @@ fn params(vertices: usize) -> CreatureParams {
     CreatureParams {
         vertices,
         seed: 2010,
+        ..CreatureParams::default()
     }
 }
 
@@ -125,6 +126,7 @@ fn the_seed_decides_everything() {
             &CreatureParams {
                 vertices: 3000,
                 seed: 7,
+                ..CreatureParams::default()
             },
         )
         .unwrap();
@@ -145,6 +147,7 @@ fn a_permuted_copy_is_the_null_renumbered_with_its_mirror_map() {
     let params = CreatureParams {
         vertices: 3000,
         seed: 5,
+        ..CreatureParams::default()
     };
     let p = creatures::permuted_copy(Creature::Quadruped, &params, 23).unwrap();
     assert_eq!(
@@ -163,4 +166,36 @@ fn a_permuted_copy_is_the_null_renumbered_with_its_mirror_map() {
             "{v}"
         );
     }
+}
+
+#[test]
+fn the_biped_of_version_2_has_a_front_and_version_1_stays_as_it_was() {
+    use creatures::Version;
+    use mesh_core::symmetry::mirror_gap;
+    let gaps = |version| {
+        let b = build(
+            Creature::Biped,
+            &CreatureParams {
+                version,
+                ..params(3000)
+            },
+        )
+        .unwrap();
+        (
+            b.null.n_vertices(),
+            mirror_gap(&b.null, Axis::X),
+            mirror_gap(&b.null, Axis::Z),
+        )
+    };
+    let (n1, x1, z1) = gaps(Version::V1);
+    let (n2, x2, z2) = gaps(Version::V2);
+    eprintln!("biped v1: {n1} vertices, gaps x {x1:.3} z {z1:.3}; v2: {n2}, x {x2:.3} z {z2:.3}");
+    // Version 1 as the default dataset had it (3,554 vertices, reflected
+    // front to back 1.35 mean edges from itself).
+    assert_eq!(n1, 3554);
+    assert!((z1 - 1.35).abs() < 0.01, "{z1}");
+    // Both exactly symmetric left to right; version 2 far from its
+    // reflection front to back.
+    assert!(x1 < 1e-9 && x2 < 1e-9, "{x1} {x2}");
+    assert!(z2 >= 5.0, "{z2}");
 }

@@ -45,8 +45,10 @@ pub struct FmParams {
     /// Size to which every hypothesis is refined before the one of lowest
     /// energy goes on alone to `k_max` (default 40).
     pub select_size: usize,
-    /// ZoomOut rounds on the whole meshes at each size after the subsample
-    /// (default 3).
+    /// Most ZoomOut rounds on the whole meshes at the first and the last
+    /// size after the subsample; the rounds stop when the map no longer
+    /// changes (default 6: a permuted copy of the default biped settles in
+    /// its sixth).
     pub dense_rounds: usize,
     /// Size the subsample's ZoomOut stops at (default 0: `k_max`); from
     /// there the whole meshes' dense rounds grow the map to `k_max` by
@@ -115,7 +117,7 @@ impl Default for FmParams {
             hypotheses: 4,
             free_start: true,
             select_size: 40,
-            dense_rounds: 3,
+            dense_rounds: 6,
             subsample_k_max: 0,
             dense_step: 20,
             growth_rounds: 3,

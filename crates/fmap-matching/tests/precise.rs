@@ -65,6 +65,7 @@ fn creature(_: Creature) -> CreatureParams {
     CreatureParams {
         vertices: 3000,
         seed: 5,
+        ..CreatureParams::default()
     }
 }
 

@@ -23,6 +23,7 @@ fn the_resampled_creatures_get_their_basis() {
             &CreatureParams {
                 vertices: 3000,
                 seed,
+                ..CreatureParams::default()
             },
         )
         .unwrap();

@@ -17,6 +17,7 @@ fn a_permuted_copy_is_matched_with_near_zero_stress() {
             &CreatureParams {
                 vertices: 3000,
                 seed: 5,
+                ..CreatureParams::default()
             },
             29,
         )

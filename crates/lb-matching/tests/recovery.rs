@@ -15,6 +15,7 @@ fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
             &CreatureParams {
                 vertices: 3000,
                 seed: 5,
+                ..CreatureParams::default()
             },
             23,
         )
