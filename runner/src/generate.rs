@@ -259,11 +259,28 @@ pub fn ensure_default(cache: Option<&Path>, params: &CreatureParams) -> Result<(
             serde_json::to_string_pretty(&reports).unwrap_or_default()
         )
     })?;
-    if dir.exists() {
+    // Another process (a shard of the same sweep) may have finished first:
+    // its complete copy is kept, being read perhaps, and this one dropped.
+    let finished_elsewhere = |tmp: &Path| {
+        let done = dir.join(COMPLETE).is_file();
+        if done {
+            let _ = std::fs::remove_dir_all(tmp);
+        }
+        done
+    };
+    if finished_elsewhere(&tmp) {
+        return Ok((dir, false));
+    }
+    if dir.exists() && !dir.join(COMPLETE).is_file() {
         // A stale, incomplete copy.
         std::fs::remove_dir_all(&dir).with_context(|| dir.display().to_string())?;
     }
-    std::fs::rename(&tmp, &dir).with_context(|| dir.display().to_string())?;
+    if let Err(e) = std::fs::rename(&tmp, &dir) {
+        if finished_elsewhere(&tmp) {
+            return Ok((dir, false));
+        }
+        return Err(e).with_context(|| dir.display().to_string());
+    }
     Ok((dir, true))
 }
 

@@ -117,9 +117,14 @@ enum Command {
     /// Rebuild Tables 1-6 from the records of a sweep (and write them, in
     /// D); print them in the reading `--measure`.
     Tables {
-        /// The sweep's output directory.
-        #[arg(long, default_value = "results")]
-        results: PathBuf,
+        /// The sweep's output directory; several (shards of one sweep, or
+        /// parts run apart) are merged into `--out`.
+        #[arg(long, default_value = "results", num_args = 1..)]
+        results: Vec<PathBuf>,
+        /// Where the merged records, maps and tables go (needed with more
+        /// than one `--results`).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// The reading printed: d (the paper's, the default), d_sqrt_area,
         /// d_diameter or auc (area under the cumulative curve up to 0.25).
         #[arg(long, default_value = "d")]
@@ -295,7 +300,11 @@ fn main() -> ExitCode {
         Command::Evaluate(args) => evaluate::run(args).map(Some),
         Command::Match(args) => methods::run(args),
         Command::Score(args) => sweep::score(args).map(|()| None),
-        Command::Tables { results, measure } => sweep::tables(results, *measure).map(|()| None),
+        Command::Tables {
+            results,
+            out,
+            measure,
+        } => sweep::tables(results, out.as_deref(), *measure).map(|()| None),
     };
     match out {
         Ok(v) => {

@@ -10,7 +10,7 @@ use anyhow::{Context, Result, bail};
 use benchmark::EvalSamples;
 use benchmark::mapfile::MapFormat;
 use benchmark::precomputed::MapDirectory;
-use benchmark::sweep::{Method, Observer, Plan, RecordStore, Settings, Sweep};
+use benchmark::sweep::{Method, Observer, Plan, RecordStore, Settings, Shard, Sweep};
 use benchmark::tables::{Measure, Record};
 use dataset::{Class, Dataset, PairKey};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -90,6 +90,12 @@ pub struct SweepArgs {
     /// Exit with code 1 if any run failed or timed out.
     #[arg(long)]
     pub strict: bool,
+    /// Run only shard I of N (1-based, e.g. `2/3`): the (method, pair) runs
+    /// are split by a stable hash of their names, so N processes (a Slurm
+    /// array, a workflow's jobs) share the sweep, into one output directory
+    /// or each into its own; `runner tables --results DIR...` merges them.
+    #[arg(long)]
+    pub shard: Option<Shard>,
 }
 
 /// The progress bar as the executor's observer.
@@ -225,13 +231,25 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
         ..Settings::default()
     };
     let progress = Progress(progress_bar(a.quiet));
-    Sweep::new(&data, &methods, selected)
+    let mut sweep = Sweep::new(&data, &methods, selected)
         .settings(settings)
-        .store(&store)
-        .run(&progress)?;
+        .store(&store);
+    if let Some(shard) = a.shard {
+        let names = names.clone();
+        sweep = sweep.skip(move |i, k| !shard.owns(&names[i], &k.stem()));
+    }
+    sweep.run(&progress)?;
     progress.0.finish_and_clear();
-    let (tables, counts) = store.write_tables(&plan)?;
-    if !a.quiet {
+    let (tables, mut counts) = store.write_tables(&plan)?;
+    if let Some(shard) = a.shard {
+        // The shard's own runs (a shared directory holds the others' too).
+        counts = shard_counts(&store, &plan, shard);
+        println!(
+            "shard {shard}: {} of the sweep's {} runs",
+            counts.ok + counts.failed + counts.timed_out + counts.missing,
+            plan.pairs.len() * plan.methods.len()
+        );
+    } else if !a.quiet {
         println!("{}", tables.to_markdown());
     }
     let estimated = match tables.estimated_pairs() {
@@ -256,11 +274,56 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
     })
 }
 
-/// `runner tables --results DIR [--measure M]`: the tables in `D` written
-/// again, printed in `measure`.
-pub fn tables(results: &Path, measure: Measure) -> Result<()> {
-    let store = RecordStore::open(results);
-    let plan = store.read_plan()?;
+/// The records of `shard`'s runs of `plan`, counted.
+fn shard_counts(store: &RecordStore, plan: &Plan, shard: Shard) -> benchmark::sweep::Counts {
+    let mut c = benchmark::sweep::Counts::default();
+    for m in &plan.methods {
+        for p in plan.pairs.iter().filter(|p| shard.owns(m, p)) {
+            match store.read(m, p).map(|r| r.status) {
+                Some(benchmark::tables::Status::Ok) => c.ok += 1,
+                Some(benchmark::tables::Status::Failed) => c.failed += 1,
+                Some(benchmark::tables::Status::Timeout) => c.timed_out += 1,
+                None => c.missing += 1,
+            }
+        }
+    }
+    c
+}
+
+/// `runner tables --results DIR... [--out DIR] [--measure M]`: the tables
+/// in `D` written again (into the one directory, or with several merged
+/// into `--out` with their records and maps), printed in `measure`.
+pub fn tables(results: &[PathBuf], out: Option<&Path>, measure: Measure) -> Result<()> {
+    let (store, plan) = match (results, out) {
+        ([one], None) => {
+            let store = RecordStore::open(one);
+            let plan = store.read_plan()?;
+            (store, plan)
+        }
+        ([one], Some(o)) if same_dir(one, o) => {
+            let store = RecordStore::open(one);
+            let plan = store.read_plan()?;
+            (store, plan)
+        }
+        (_, None) => bail!(
+            "merging {} result directories needs --out DIR for the merged records and tables",
+            results.len()
+        ),
+        (_, Some(o)) => {
+            let sources: Vec<RecordStore> = results.iter().map(RecordStore::open).collect();
+            let store = RecordStore::open(o);
+            let (plan, merged) = store.merge(&sources)?;
+            println!(
+                "merged {} directories into {}: {} records ({} runs recorded in more than one, with the same result)",
+                results.len(),
+                o.display(),
+                merged.records,
+                merged.duplicates
+            );
+            (store, plan)
+        }
+    };
+    let results = store.dir().to_path_buf();
     let (tables, c) = store.write_tables(&plan)?;
     let shown = if measure == Measure::D {
         tables
@@ -269,13 +332,22 @@ pub fn tables(results: &Path, measure: Measure) -> Result<()> {
     };
     println!("{}", shown.to_markdown());
     println!(
-        "{} scored, {} failed, {} timed out; tables in {}",
+        "{} scored, {} failed, {} timed out, {} missing; tables in {}",
         c.ok,
         c.failed,
         c.timed_out,
+        c.missing,
         results.join("tables.md").display()
     );
     Ok(())
+}
+
+/// Whether `a` and `b` name one directory (both existing).
+fn same_dir(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
 }
 
 /// Arguments of `runner score`.

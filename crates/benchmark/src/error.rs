@@ -25,6 +25,30 @@ pub enum BenchError {
     /// A correspondence that does not fit its shapes, or other bad input.
     #[error("{0}")]
     Invalid(String),
+    /// A shard that is not `I/N` with `1 <= I <= N`.
+    #[error("shard `{given}`: {reason}")]
+    InvalidShard {
+        /// What was given.
+        given: String,
+        /// What was expected.
+        reason: String,
+    },
+    /// Two result directories recorded one run with different results.
+    #[error(
+        "{method} on {pair} is recorded in {} and in {} with different results; merge only one of them",
+        first.display(),
+        second.display()
+    )]
+    RecordConflict {
+        /// The method.
+        method: String,
+        /// The pair.
+        pair: String,
+        /// The directory of the first record.
+        first: PathBuf,
+        /// The directory of the other.
+        second: PathBuf,
+    },
 }
 
 /// Result with [`BenchError`].

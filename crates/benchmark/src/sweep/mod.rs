@@ -14,10 +14,12 @@
 //! interrupted sweep loses nothing written and ends with the same tables.
 
 mod isolate;
+mod shard;
 mod store;
 
 pub use isolate::{METHOD_THREAD, Outcome, quiet_method_panics, run_isolated};
-pub use store::{Counts, Plan, RecordStore};
+pub use shard::Shard;
+pub use store::{Counts, Merged, Plan, RecordStore};
 
 use crate::error::{BenchError, Result};
 use crate::fields::{DEFAULT_BUDGET, FieldCache};
@@ -217,7 +219,12 @@ impl<'a> Sweep<'a> {
                 continue;
             }
             observer.preparing(shape);
-            let (null, evaluator) = match self.prepare_null(shape) {
+            // Only the methods with runs left on this null prepare it (a
+            // shard's share of the methods, a resumed sweep's rest).
+            let mut needed: Vec<usize> = todo.iter().flat_map(|(_, l)| l.iter().copied()).collect();
+            needed.sort_unstable();
+            needed.dedup();
+            let (null, evaluator) = match self.prepare_null(shape, &needed) {
                 Ok(v) => v,
                 Err(e) => {
                     // Every run of this null fails with the reason; the sweep
@@ -238,14 +245,14 @@ impl<'a> Sweep<'a> {
         Ok(made.into_inner().unwrap_or_else(|p| p.into_inner()))
     }
 
-    /// The null, prepared by every method, and its evaluator.
-    fn prepare_null(&self, shape: u16) -> Result<(Arc<Shape>, Evaluator)> {
+    /// The null, prepared by the methods `needed`, and its evaluator.
+    fn prepare_null(&self, shape: u16, needed: &[usize]) -> Result<(Arc<Shape>, Evaluator)> {
         let null_mesh = self.data.null_mesh(shape)?;
         let sym = self.data.symmetry(shape)?;
         let null = Arc::new(Shape::new(format!("{shape:04}.null.0"), null_mesh.clone()));
         // A failed or panicking preparation fails again on each pair, where
         // it is recorded; it does not stop the sweep.
-        for m in self.methods {
+        for m in needed.iter().map(|&i| &self.methods[i]) {
             let _ =
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| m.matcher.prepare(&null)));
         }

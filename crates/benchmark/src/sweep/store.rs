@@ -47,6 +47,15 @@ pub struct RecordStore {
     dir: PathBuf,
 }
 
+/// What [`RecordStore::merge`] brought together.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Merged {
+    /// Records in the merged store (one per run).
+    pub records: usize,
+    /// Runs recorded, with the same result, in more than one directory.
+    pub duplicates: usize,
+}
+
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> BenchError + '_ {
     move |source| {
         BenchError::Mesh(MeshError::Io {
@@ -213,6 +222,94 @@ impl RecordStore {
         (tables, counts)
     }
 
+    /// Merge the records of `sources` (with their maps and per-point
+    /// errors) into this store, as shards of one sweep or parts of a sweep
+    /// run apart: the plan is the union of theirs (data of the first;
+    /// methods and pairs in the order first met) and each run's record is
+    /// the first directory's that holds it. A run recorded in two
+    /// directories must have the same result (status, message and score;
+    /// its time may differ): otherwise nothing is written and the error
+    /// names both. Returns the merged plan; the tables are then
+    /// [`RecordStore::write_tables`]'s.
+    pub fn merge(&self, sources: &[RecordStore]) -> Result<(Plan, Merged)> {
+        let plans: Vec<Plan> = sources
+            .iter()
+            .map(|s| s.read_plan())
+            .collect::<Result<_>>()?;
+        let mut plan = Plan {
+            data: plans.first().map(|p| p.data.clone()).unwrap_or_default(),
+            methods: Vec::new(),
+            pairs: Vec::new(),
+        };
+        for p in &plans {
+            for m in &p.methods {
+                if !plan.methods.contains(m) {
+                    plan.methods.push(m.clone());
+                }
+            }
+            for pair in &p.pairs {
+                if !plan.pairs.contains(pair) {
+                    plan.pairs.push(pair.clone());
+                }
+            }
+        }
+        // Every record read and checked before anything is written.
+        let mut chosen: Vec<(usize, Record)> = Vec::new();
+        let mut merged = Merged::default();
+        for m in &plan.methods {
+            for pair in &plan.pairs {
+                let mut first: Option<(usize, Record)> = None;
+                for (i, source) in sources.iter().enumerate() {
+                    let Some(r) = source.read(m, pair) else {
+                        continue;
+                    };
+                    match &first {
+                        None => first = Some((i, r)),
+                        Some((j, kept)) => {
+                            if result_of(kept) != result_of(&r) {
+                                return Err(BenchError::RecordConflict {
+                                    method: m.clone(),
+                                    pair: pair.clone(),
+                                    first: sources[*j].dir.clone(),
+                                    second: source.dir.clone(),
+                                });
+                            }
+                            merged.duplicates += 1;
+                        }
+                    }
+                }
+                chosen.extend(first);
+            }
+        }
+        std::fs::create_dir_all(&self.dir).map_err(io_error(&self.dir))?;
+        let here = std::fs::canonicalize(&self.dir).ok();
+        for (i, record) in &chosen {
+            let source = &sources[*i];
+            if std::fs::canonicalize(&source.dir).ok() == here {
+                continue;
+            }
+            // The map and its errors before the record, as a sweep writes them.
+            for (from, to) in [
+                (
+                    source.map_path(&record.method, &record.pair),
+                    self.map_path(&record.method, &record.pair),
+                ),
+                (
+                    source.errors_path(&record.method, &record.pair),
+                    self.errors_path(&record.method, &record.pair),
+                ),
+            ] {
+                if from.is_file() {
+                    copy_file(&from, &to)?;
+                }
+            }
+            self.write(record)?;
+        }
+        merged.records = chosen.len();
+        self.write_plan(&plan)?;
+        Ok((plan, merged))
+    }
+
     /// Write `tables` as `tables.md`, `.csv`, `.tex` and `.json`.
     fn write_table_files(&self, tables: &Tables) -> Result<()> {
         let json = serde_json::to_string_pretty(&tables)
@@ -230,6 +327,22 @@ impl RecordStore {
         }
         Ok(())
     }
+}
+
+/// What a run's record says of its result, for comparing two records of
+/// one run: status, message and score (NaN readings compare equal).
+fn result_of(r: &Record) -> serde_json::Value {
+    serde_json::json!([r.status, r.message, r.score])
+}
+
+/// Copy `from` onto `to` atomically (directories created).
+fn copy_file(from: &Path, to: &Path) -> Result<()> {
+    if let Some(dir) = to.parent() {
+        std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+    }
+    let mut input = std::fs::File::open(from).map_err(io_error(from))?;
+    mesh_core::io::write_atomically(to, |w| std::io::copy(&mut input, w).map(|_| ()))?;
+    Ok(())
 }
 
 /// A per-point errors file: one number (or `nan`) per line, `#` comments.
