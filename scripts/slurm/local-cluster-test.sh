@@ -13,6 +13,7 @@ cd "$(dirname "$0")/../.."
 root=$PWD
 [ "$(id -u)" = 0 ] || { echo "$0: run as root (it starts Slurm's daemons)" >&2; exit 2; }
 if ! command -v slurmctld > /dev/null || ! command -v munged > /dev/null; then
+  apt-get update -q > /dev/null
   DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge > /dev/null
 fi
 cargo build --release -q -p runner
