@@ -162,9 +162,17 @@ fn geodesic(
         .into_inner()
         .map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;
     let write = |w: &mut dyn Write| -> std::io::Result<()> {
+        let mut line = Vec::with_capacity(16 * columns.len() + 1);
         for v in 0..n {
-            let line: Vec<String> = columns.iter().map(|c| format!("{:.6}", c[v])).collect();
-            writeln!(w, "{}", line.join(" "))?;
+            line.clear();
+            for (j, c) in columns.iter().enumerate() {
+                if j > 0 {
+                    line.push(b' ');
+                }
+                push_six_decimals(&mut line, c[v]);
+            }
+            line.push(b'\n');
+            w.write_all(&line)?;
         }
         w.flush()
     };
@@ -173,6 +181,24 @@ fn geodesic(
         None => write(&mut std::io::stdout().lock())?,
     }
     Ok(())
+}
+
+/// `value` with six decimals, as `{:.6}` writes it: the fraction from the
+/// value scaled by 1e6 and rounded, so the last digit may differ from
+/// `{:.6}`'s exact decimal rounding where the two readings tie. Integer
+/// formatting is several times faster than the float formatter, and a
+/// geodesic file holds a million numbers.
+fn push_six_decimals(out: &mut Vec<u8>, value: f64) {
+    use std::io::Write;
+    if !value.is_finite() || value.abs() >= 1e12 {
+        let _ = write!(out, "{value:.6}");
+        return;
+    }
+    let scaled = (value.abs() * 1e6).round() as u64;
+    if value.is_sign_negative() {
+        out.push(b'-');
+    }
+    let _ = write!(out, "{}.{:06}", scaled / 1_000_000, scaled % 1_000_000);
 }
 
 fn mesh_info(file: &PathBuf) -> Result<serde_json::Value> {
@@ -317,5 +343,38 @@ fn main() -> ExitCode {
             eprintln!("error: {}", one_line(&e));
             ExitCode::from(2)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::push_six_decimals;
+
+    #[test]
+    fn six_decimals_are_written_as_the_float_formatter_writes_them() {
+        let mut values = vec![0.0, -0.0, 1.0, 0.5, 2.000_000_5, 123.456_789_4, -7.25];
+        values.extend([f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 3e15]);
+        // Geodesic distances of every size (a fixed generator: reproducible).
+        let mut z: u64 = 2010;
+        for _ in 0..100_000 {
+            z = z.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            let u = (z >> 11) as f64 / (1u64 << 53) as f64;
+            values.push(u * 10f64.powi((z % 7) as i32 - 2));
+        }
+        let mut differ = 0;
+        for v in values {
+            let mut ours = Vec::new();
+            push_six_decimals(&mut ours, v);
+            let ours = String::from_utf8(ours).unwrap();
+            let theirs = format!("{v:.6}");
+            if ours != theirs {
+                // Only a tie of the two roundings may differ, by one in
+                // the last digit.
+                let (a, b): (f64, f64) = (ours.parse().unwrap(), theirs.parse().unwrap());
+                assert!((a - b).abs() <= 1.5e-6, "{v}: {ours} against {theirs}");
+                differ += 1;
+            }
+        }
+        assert!(differ <= 10, "{differ} values written differently");
     }
 }

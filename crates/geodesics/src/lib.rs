@@ -160,6 +160,17 @@ impl Engine {
     /// heat block of 8) is held at a time.
     pub fn rows(&self, sources: &[u32], sink: impl Fn(usize, &[f64]) + Sync) -> Result<()> {
         let n = self.n_vertices();
+        if !matches!(self, Engine::Heat(_)) {
+            // One source per task, so that the threads share the work evenly.
+            return sources.par_iter().enumerate().try_for_each_init(
+                || vec![0.0; n],
+                |row, (i, &s)| -> Result<()> {
+                    self.distances(&[Source::Vertex(s)], row)?;
+                    sink(i, row);
+                    Ok(())
+                },
+            );
+        }
         const BLOCK: usize = 8;
         sources
             .par_chunks(BLOCK)
