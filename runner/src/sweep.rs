@@ -279,12 +279,7 @@ fn shard_counts(store: &RecordStore, plan: &Plan, shard: Shard) -> benchmark::sw
     let mut c = benchmark::sweep::Counts::default();
     for m in &plan.methods {
         for p in plan.pairs.iter().filter(|p| shard.owns(m, p)) {
-            match store.read(m, p).map(|r| r.status) {
-                Some(benchmark::tables::Status::Ok) => c.ok += 1,
-                Some(benchmark::tables::Status::Failed) => c.failed += 1,
-                Some(benchmark::tables::Status::Timeout) => c.timed_out += 1,
-                None => c.missing += 1,
-            }
+            c.add(store.read(m, p).map(|r| r.status));
         }
     }
     c
@@ -295,12 +290,7 @@ fn shard_counts(store: &RecordStore, plan: &Plan, shard: Shard) -> benchmark::sw
 /// into `--out` with their records and maps), printed in `measure`.
 pub fn tables(results: &[PathBuf], out: Option<&Path>, measure: Measure) -> Result<()> {
     let (store, plan) = match (results, out) {
-        ([one], None) => {
-            let store = RecordStore::open(one);
-            let plan = store.read_plan()?;
-            (store, plan)
-        }
-        ([one], Some(o)) if same_dir(one, o) => {
+        ([one], o) if o.is_none_or(|o| same_dir(one, o)) => {
             let store = RecordStore::open(one);
             let plan = store.read_plan()?;
             (store, plan)

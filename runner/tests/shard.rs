@@ -16,20 +16,7 @@ use common::{runner, stdout_of};
 const TABLES: [&str; 4] = ["tables.md", "tables.csv", "tables.tex", "tables.json"];
 
 fn sweep_command(data: &Path, out: &Path, shard: Option<&str>) -> Command {
-    let mut c = runner();
-    c.args([
-        "--quiet",
-        "--classes",
-        "isometry,noise,holes",
-        "--strengths",
-        "1,2",
-        "--methods",
-        "sm1,lb2,x-fail",
-    ])
-    .arg("--data")
-    .arg(data)
-    .arg("--out")
-    .arg(out);
+    let mut c = common::small_sweep(data, out, "sm1,lb2,x-fail");
     if let Some(s) = shard {
         c.args(["--shard", s]);
     }

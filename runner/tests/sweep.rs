@@ -6,7 +6,6 @@
 #![allow(clippy::unwrap_used)] // test helpers: a failure is a failed test
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 mod common;
 
@@ -21,27 +20,8 @@ fn small_dataset(dir: &Path) {
     common::creature_dataset(dir, &[("1", "biped"), ("2", "quadruped")]);
 }
 
-/// The sweep over three classes at strengths 1 and 2 of `data`.
-fn sweep_command(data: &Path, out: &Path, methods: &str) -> Command {
-    let mut c = runner();
-    c.args([
-        "--quiet",
-        "--classes",
-        "isometry,noise,holes",
-        "--strengths",
-        "1,2",
-        "--methods",
-        methods,
-    ])
-    .arg("--data")
-    .arg(data)
-    .arg("--out")
-    .arg(out);
-    c
-}
-
 fn sweep(data: &Path, out: &Path, methods: &str, extra: &[&str]) -> std::process::Output {
-    sweep_command(data, out, methods)
+    common::small_sweep(data, out, methods)
         .args(extra)
         .output()
         .unwrap()
@@ -110,7 +90,7 @@ fn a_small_sweep_records_failures_resumes_and_repeats() {
 
     // Interrupted: killed once a few records exist, then resumed.
     let cut = dir.join("cut");
-    let mut child = sweep_command(&data, &cut, "sm1,x-fail,x-panic")
+    let mut child = common::small_sweep(&data, &cut, "sm1,x-fail,x-panic")
         .spawn()
         .unwrap();
     let sm1 = cut.join("records/sm1");

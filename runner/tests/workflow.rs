@@ -11,7 +11,7 @@ use std::process::Command;
 
 mod common;
 
-use common::{runner, stdout_of};
+use common::stdout_of;
 
 /// The snakemake to run, if there is one.
 fn snakemake() -> Option<PathBuf> {
@@ -48,16 +48,9 @@ fn the_workflow_gives_the_tables_of_one_sweep() {
     let dir = common::scratch("workflow", "small");
     let data = dir.join("data");
     common::creature_dataset(&data, &[("1", "biped"), ("2", "quadruped")]);
-    let selection = ["--classes", "isometry,noise,holes", "--strengths", "1,2"];
     let one = dir.join("one");
     stdout_of(
-        &runner()
-            .args(["--quiet", "--methods", "sm1,lb2"])
-            .args(selection)
-            .arg("--data")
-            .arg(&data)
-            .arg("--out")
-            .arg(&one)
+        &common::small_sweep(&data, &one, "sm1,lb2")
             .output()
             .unwrap(),
     );
@@ -73,7 +66,7 @@ fn the_workflow_gives_the_tables_of_one_sweep() {
         .arg(format!("data={}", data.display()))
         .arg(format!("out={}", out.display()))
         .args(["methods=sm1,lb2", "shards=3", "threads=1"])
-        .arg(format!("args={}", selection.join(" ")))
+        .arg(format!("args={}", common::SMALL_SELECTION.join(" ")))
         .output()
         .unwrap();
     assert!(

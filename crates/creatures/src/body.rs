@@ -129,6 +129,18 @@ fn steps(dir: Vec3, len: f64, scales: &[f64]) -> Vec<Step> {
     scales.iter().map(|&s| Step::new(dir, len, s)).collect()
 }
 
+/// Height on a biped's torso (y from 90 to 150): 0 at the hips, 1 at the
+/// shoulders.
+fn torso_height(p: Vec3) -> f64 {
+    (p[1] - 90.0) / 60.0
+}
+
+/// A biped's width across its torso at height `t`: hips 1, waist 0.85,
+/// chest 1, shoulders 1.05.
+fn waist_width(t: f64) -> f64 {
+    1.0 - 0.15 * (1.0 - (2.0 * (t - 0.35)).powi(2)).max(0.0) + 0.05 * t.powi(4)
+}
+
 /// A humanoid standing with arms held a little away from the body. Chains:
 /// `leg.r/l` (hip ring 0, knee ring 4, ankle ring 8), `arm.r/l` (shoulder ring
 /// 1, elbow ring 4, wrist ring 7), `head` (neck ring 1).
@@ -137,9 +149,7 @@ pub fn biped() -> Body {
     let round = rounded(lo, hi, 0.5);
     let waist = move |p: Vec3| {
         let p = round(p);
-        // Hips 1, waist 0.85, chest 1, shoulders 1.05.
-        let t = (p[1] - 90.0) / 60.0;
-        let f = 1.0 - 0.15 * (1.0 - (2.0 * (t - 0.35)).powi(2)).max(0.0) + 0.05 * t.powi(4);
+        let f = waist_width(torso_height(p));
         [p[0] * f, p[1], p[2] * (0.9 + 0.1 * f)]
     };
     let mut b = Builder::new(lo, hi, [4, 6, 2], waist);
@@ -180,8 +190,8 @@ pub fn biped_with_front() -> Body {
     let round = rounded(lo, hi, 0.5);
     let torso = move |p: Vec3| {
         let p = round(p);
-        let t = (p[1] - 90.0) / 60.0;
-        let f = 1.0 - 0.15 * (1.0 - (2.0 * (t - 0.35)).powi(2)).max(0.0) + 0.05 * t.powi(4);
+        let t = torso_height(p);
+        let f = waist_width(t);
         let bump = |c: f64, w: f64| (-((t - c) / w).powi(2)).exp();
         // Front (z > 0): chest and belly; back: flatter, buttocks low.
         let z = if p[2] > 0.0 {

@@ -44,6 +44,22 @@ pub fn creature_dataset(dir: &Path, creatures: &[(&str, &str)]) {
     }
 }
 
+/// The selection of the small sweeps: three classes at strengths 1 and 2.
+pub const SMALL_SELECTION: [&str; 4] = ["--classes", "isometry,noise,holes", "--strengths", "1,2"];
+
+/// The quiet sweep of `methods` over [`SMALL_SELECTION`] of `data` into `out`.
+pub fn small_sweep(data: &Path, out: &Path, methods: &str) -> Command {
+    let mut c = runner();
+    c.arg("--quiet")
+        .args(SMALL_SELECTION)
+        .args(["--methods", methods])
+        .arg("--data")
+        .arg(data)
+        .arg("--out")
+        .arg(out);
+    c
+}
+
 /// The standard output of a successful run.
 pub fn stdout_of(out: &Output) -> String {
     assert!(

@@ -41,6 +41,18 @@ pub struct Counts {
     pub missing: usize,
 }
 
+impl Counts {
+    /// Count one run of a plan: its record's status, or `None` for none.
+    pub fn add(&mut self, status: Option<Status>) {
+        match status {
+            Some(Status::Ok) => self.ok += 1,
+            Some(Status::Failed) => self.failed += 1,
+            Some(Status::Timeout) => self.timed_out += 1,
+            None => self.missing += 1,
+        }
+    }
+}
+
 /// The output directory of a sweep.
 #[derive(Clone, Debug)]
 pub struct RecordStore {
@@ -204,17 +216,9 @@ impl RecordStore {
         let mut counts = Counts::default();
         for m in &plan.methods {
             for p in &plan.pairs {
-                match self.read(m, p) {
-                    Some(r) => {
-                        match r.status {
-                            Status::Ok => counts.ok += 1,
-                            Status::Failed => counts.failed += 1,
-                            Status::Timeout => counts.timed_out += 1,
-                        }
-                        records.push(r);
-                    }
-                    None => counts.missing += 1,
-                }
+                let record = self.read(m, p);
+                counts.add(record.as_ref().map(|r| r.status));
+                records.extend(record);
             }
         }
         let expected: Vec<PairKey> = plan.pairs.iter().filter_map(|p| p.parse().ok()).collect();
@@ -283,9 +287,13 @@ impl RecordStore {
         }
         std::fs::create_dir_all(&self.dir).map_err(io_error(&self.dir))?;
         let here = std::fs::canonicalize(&self.dir).ok();
+        let is_here: Vec<bool> = sources
+            .iter()
+            .map(|s| std::fs::canonicalize(&s.dir).ok() == here)
+            .collect();
         for (i, record) in &chosen {
             let source = &sources[*i];
-            if std::fs::canonicalize(&source.dir).ok() == here {
+            if is_here[*i] {
                 continue;
             }
             // The map and its errors before the record, as a sweep writes them.
