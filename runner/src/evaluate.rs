@@ -50,7 +50,9 @@ pub fn run(a: &EvaluateArgs) -> Result<serde_json::Value> {
     let pair = data.load(&key)?;
     let null = data.null_mesh(key.shape)?;
     let sym = data.symmetry(key.shape)?;
-    let c = mapfile::read_correspondence(&a.map, a.map_format)?;
+    let map = mapfile::read_map_file(&a.map, a.map_format)?;
+    map.check(&pair.mesh, &null)?;
+    let c = map.correspondence;
     let start = Instant::now();
     let fields = FieldCache::new(&null, a.geodesics, benchmark::fields::DEFAULT_BUDGET)?;
     let e = Evaluator::new(null, sym, fields)?;
@@ -69,6 +71,7 @@ pub fn run(a: &EvaluateArgs) -> Result<serde_json::Value> {
         score: Some(score),
         seconds: 0.0,
         diagnostics: vec![("evaluation_seconds".into(), start.elapsed().as_secs_f64())],
+        provenance: None,
     };
     Ok(serde_json::to_value(&record)?)
 }

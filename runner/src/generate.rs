@@ -251,7 +251,7 @@ pub fn ensure_default(cache: Option<&Path>, params: &CreatureParams) -> Result<(
     ));
     let _ = std::fs::remove_dir_all(&tmp);
     let reports = write_default(params, &tmp)?;
-    io::write_atomically(&tmp.join(COMPLETE), |w| {
+    io::write_output(&tmp.join(COMPLETE), |w| {
         use std::io::Write;
         writeln!(
             w,
@@ -322,6 +322,7 @@ pub struct RenderArgs {
 }
 
 pub fn render(a: &RenderArgs) -> Result<serde_json::Value> {
+    io::Output::resolve(&a.out)?;
     let meshes: Vec<TriMesh> = match a.creature {
         Some(c) => {
             let b = creatures::build(

@@ -12,6 +12,7 @@
 //! without a subcommand, the sweep ([`sweep`]). Errors print one line to
 //! stderr and exit with code 2.
 
+mod console;
 mod evaluate;
 mod generate;
 mod methods;
@@ -139,6 +140,8 @@ fn geodesic(
     out: Option<&PathBuf>,
 ) -> Result<()> {
     use std::io::Write;
+    let out =
+        mesh_core::io::Output::resolve(out.map_or(std::path::Path::new("-"), |p| p.as_path()))?;
     let mesh = mesh_core::io::read_mesh(file)?;
     let n = mesh.n_vertices();
     if let Some(&bad) = sources.iter().find(|&&s| s as usize >= n) {
@@ -176,10 +179,7 @@ fn geodesic(
         }
         w.flush()
     };
-    match out {
-        Some(path) => mesh_core::io::write_atomically(path, |w| write(w))?,
-        None => write(&mut std::io::stdout().lock())?,
-    }
+    out.write(|w| write(w))?;
     Ok(())
 }
 
@@ -284,15 +284,22 @@ fn one_line(e: &anyhow::Error) -> String {
     line
 }
 
+/// The exit code of a failed command, its message printed (a closed
+/// standard output is not a failure worth a message).
+fn failure(e: &anyhow::Error) -> ExitCode {
+    if console::is_closed_stdout(e) {
+        return ExitCode::from(console::CLOSED_STDOUT_EXIT);
+    }
+    console::note!("error: {}", one_line(e));
+    ExitCode::from(2)
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let Some(command) = &cli.command else {
         return match sweep::run(&cli.sweep) {
             Ok(code) => ExitCode::from(code),
-            Err(e) => {
-                eprintln!("error: {}", one_line(&e));
-                ExitCode::from(2)
-            }
+            Err(e) => failure(&e),
         };
     };
     let out = match command {
@@ -332,17 +339,15 @@ fn main() -> ExitCode {
             measure,
         } => sweep::tables(results, out.as_deref(), *measure).map(|()| None),
     };
-    match out {
-        Ok(v) => {
-            if let Some(v) = v {
-                println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
-            }
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("error: {}", one_line(&e));
-            ExitCode::from(2)
-        }
+    let printed = out.and_then(|v| match v {
+        Some(v) => Ok(console::print_line(
+            &serde_json::to_string_pretty(&v).unwrap_or_default(),
+        )?),
+        None => Ok(()),
+    });
+    match printed {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => failure(&e),
     }
 }
 

@@ -2,6 +2,7 @@
 //! and the methods files (`--methods-file`) that add variants of them and
 //! external programs.
 
+use crate::console::note;
 use anyhow::{Context, Result, anyhow, bail};
 use benchmark::external::{ExternalMatcher, ExternalSpec};
 use benchmark::sweep::Method;
@@ -289,13 +290,16 @@ impl Catalog {
 
     /// The method `name`, built (and so validated) now.
     pub fn method(&self, name: &str) -> Result<Method> {
-        let secs = |t: Option<f64>| t.map(Duration::from_secs_f64);
+        // Time-outs are checked where they are read (`--pair-timeout`, the
+        // methods file); one that is not a time here is no time-out.
+        let secs = |t: Option<f64>| t.and_then(|t| benchmark::sweep::pair_seconds(t).ok());
         let from_file = self.file.as_ref().and_then(|f| f.get(name).map(|m| (f, m)));
         let Some((file, m)) = from_file else {
             return Ok(Method {
                 name: name.to_string(),
                 matcher: Arc::from(matcher(name)?),
                 timeout: secs(self.pair_timeout),
+                params: name.to_string(),
             });
         };
         let at = || format!("{}: method `{name}`", file.path.display());
@@ -306,21 +310,45 @@ impl Catalog {
                     with_params(builtin, params).map_err(|e| anyhow!("{}: {e:#}", at()))?,
                 ),
                 timeout: secs(self.pair_timeout),
+                params: variant_params(builtin, params),
             },
             FileMethod::External(spec) => {
                 let mut spec = spec.clone();
                 spec.timeout = spec.timeout.or(self.pair_timeout);
                 let timeout = secs(spec.timeout).map(|t| t + EXTERNAL_GRACE);
+                let params = format!("external {spec:?}");
                 let ext = ExternalMatcher::new(name, spec, &[("cache", self.cache.as_path())])
                     .map_err(|e| anyhow!("{}: {e}", at()))?;
                 Method {
                     name: name.to_string(),
                     matcher: Arc::new(ext),
                     timeout,
+                    params,
                 }
             }
         })
     }
+}
+
+/// A variant as its records name it: the built-in method and the
+/// parameters given, in key order (`fm {k = 80, zoomout_steps = 3}`).
+fn variant_params(builtin: &str, params: &toml::Table) -> String {
+    let fields: Vec<String> = params
+        .iter()
+        .map(|(key, value)| format!("{key} = {value}"))
+        .collect();
+    format!("{builtin} {{{}}}", fields.join(", "))
+}
+
+/// `--pair-timeout`: a positive number of seconds, at most
+/// [`benchmark::sweep::MAX_PAIR_SECONDS`].
+pub fn parse_pair_timeout(text: &str) -> std::result::Result<f64, String> {
+    let seconds: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number of seconds"))?;
+    benchmark::sweep::pair_seconds(seconds)?;
+    Ok(seconds)
 }
 
 /// Arguments of `runner match`.
@@ -350,30 +378,29 @@ pub fn run(a: &MatchArgs) -> Result<Option<serde_json::Value>> {
         crate::generate::cache_root(None),
     )?;
     let method = catalog.method(&a.method)?;
+    let out = mesh_core::io::Output::resolve(a.out.as_deref().unwrap_or(Path::new("-")))?;
     let m = method.matcher;
     let x = mesh_core::io::read_mesh(&a.null)?;
     let y = mesh_core::io::read_mesh(&a.target)?;
-    let sx = mesh_core::Shape::new(a.null.display().to_string(), x);
-    let sy = mesh_core::Shape::new(a.target.display().to_string(), y);
+    let sx = mesh_core::Shape::new(a.null.display().to_string(), x)
+        .with_origin(format!("X = {}", a.null.display()));
+    let sy = mesh_core::Shape::new(a.target.display().to_string(), y)
+        .with_origin(format!("Y = {}", a.target.display()));
     let start = std::time::Instant::now();
     m.prepare(&sx)?;
     let prepared = start.elapsed().as_secs_f64();
     let c = m.correspond(&sx, &sy)?;
     let total = start.elapsed().as_secs_f64();
-    match &a.out {
-        Some(path) => benchmark::mapfile::save_correspondence(&c, path)?,
-        None => {
-            use std::io::Write;
-            let mut out = std::io::stdout().lock();
-            benchmark::mapfile::write_correspondence(&c, &mut out)?;
-            out.flush()?;
-            // The map went to standard output; the timing goes to standard error.
-            eprintln!(
-                "{}: {:.2} s ({:.2} s preparing the null)",
-                method.name, total, prepared
-            );
-            return Ok(None);
-        }
+    benchmark::mapfile::save_correspondence(&c, out.given.as_path())?;
+    if out.kind == mesh_core::io::OutputKind::Stdout {
+        // The map went to standard output; the timing goes to standard error.
+        note!(
+            "{}: {:.2} s ({:.2} s preparing the null)",
+            method.name,
+            total,
+            prepared
+        );
+        return Ok(None);
     }
     Ok(Some(serde_json::json!({
         "method": method.name,

@@ -1,6 +1,7 @@
 //! `runner report` (the HTML report of a sweep's records) and `runner
 //! render-map` (the pictures of one map), both drawn by the `report` crate.
 
+use crate::console::note;
 use anyhow::{Context, Result, bail};
 use benchmark::sweep::RecordStore;
 use benchmark::{Evaluator, FieldCache, mapfile};
@@ -38,9 +39,7 @@ pub fn report(a: &ReportArgs) -> Result<serde_json::Value> {
         .out
         .clone()
         .unwrap_or_else(|| a.results.join("report.html"));
-    if out.is_dir() {
-        bail!("{}: is a directory, not a page to write", out.display());
-    }
+    io::Output::resolve(&out)?;
     let store = RecordStore::open(&a.results);
     let options = ReportOptions {
         data: a.data.clone(),
@@ -48,7 +47,7 @@ pub fn report(a: &ReportArgs) -> Result<serde_json::Value> {
     };
     let s = write_report(&store, &out, &options)?;
     if let Some(why) = &s.no_pictures {
-        eprintln!("warning: no pictures: {why}");
+        note!("warning: no pictures: {why}");
     }
     Ok(serde_json::json!({
         "html": s.html.display().to_string(),
@@ -97,23 +96,12 @@ pub struct RenderMapArgs {
 }
 
 pub fn render_map(a: &RenderMapArgs) -> Result<serde_json::Value> {
-    if a.out.is_dir() {
-        bail!(
-            "{}: is a directory, not a picture to write",
-            a.out.display()
-        );
-    }
+    io::Output::resolve(&a.out)?;
     let null = io::read_mesh(&a.null)?;
     let y = io::read_mesh(&a.target)?;
-    let c = mapfile::read_correspondence(&a.map, a.map_format)?;
-    c.validate(&y, &null).map_err(|e| {
-        anyhow::anyhow!(
-            "{}: does not map {} to {}: {e}",
-            a.map.display(),
-            a.target.display(),
-            a.null.display()
-        )
-    })?;
+    let map = mapfile::read_map_file(&a.map, a.map_format)?;
+    map.check(&y, &null)?;
+    let c = map.correspondence;
     let errors = match &a.labels {
         None => None,
         Some(path) => {

@@ -4,13 +4,14 @@
 //! tables` rebuilds the tables from a sweep's records, `runner score`
 //! scores a directory of maps computed elsewhere the same way.
 
+use crate::console::{note, say};
 use crate::generate::{DEFAULT_SEED, DEFAULT_VERTICES, cache_root, ensure_default};
 use crate::methods::Catalog;
 use anyhow::{Context, Result, bail};
 use benchmark::EvalSamples;
 use benchmark::mapfile::MapFormat;
 use benchmark::precomputed::MapDirectory;
-use benchmark::sweep::{Method, Observer, Plan, RecordStore, Settings, Shard, Sweep};
+use benchmark::sweep::{Method, Observer, Plan, RecordStore, Settings, Shard, Sweep, SweepLock};
 use benchmark::tables::{Measure, Record};
 use dataset::{Class, Dataset, PairKey};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -74,20 +75,29 @@ pub struct SweepArgs {
     /// Geodesic engine of the evaluation: fmm, heat or dijkstra.
     #[arg(long, default_value = "fmm")]
     pub geodesics: geodesics::Method,
-    /// Skip the (method, pair) runs already recorded in the output directory.
+    /// Skip the (method, pair) runs already recorded in the output
+    /// directory under the same settings (dataset files, measure, method
+    /// parameters, program); records made under others stop the sweep
+    /// before it starts, unless `--force`.
     #[arg(long)]
     pub resume: bool,
+    /// With `--resume`, run again the recorded runs made under other
+    /// settings (their records are replaced).
+    #[arg(long, requires = "resume")]
+    pub force: bool,
     /// Do not keep each run's map and per-point errors (`maps/`, `errors/`:
     /// what `runner report` draws).
     #[arg(long)]
     pub no_maps: bool,
-    /// Seconds a method may take on one pair before it is recorded as timed out.
-    #[arg(long)]
+    /// Seconds a method may take on one pair before it is recorded as timed
+    /// out (positive, at most 1e7).
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::methods::parse_pair_timeout)]
     pub pair_timeout: Option<f64>,
     /// No progress bar and no tables on the terminal; only the summary line.
     #[arg(long)]
     pub quiet: bool,
-    /// Exit with code 1 if any run failed or timed out.
+    /// Exit with code 1 if any run failed or timed out, a record cannot be
+    /// read, or a file of the dataset cannot be used.
     #[arg(long)]
     pub strict: bool,
     /// Run only shard I of N (1-based, e.g. `2/3`): the (method, pair) runs
@@ -171,6 +181,9 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
         .iter()
         .map(|n| catalog.method(n))
         .collect::<Result<_>>()?;
+    // The output directory is checked and held before any work.
+    let store = RecordStore::create(&a.out)?;
+    let _lock = SweepLock::acquire(store.dir(), a.shard)?;
     let data_dir = match &a.data {
         Some(d) => d.clone(),
         None => {
@@ -183,7 +196,7 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
                 },
             )?;
             if !a.quiet {
-                eprintln!(
+                note!(
                     "default dataset: {} ({})",
                     dir.display(),
                     if made {
@@ -198,7 +211,7 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
     };
     let data = Dataset::open(&data_dir)?;
     if !a.quiet && !data.problems().is_empty() {
-        eprintln!(
+        note!(
             "{}: {} files cannot be used (runner dataset-info lists them)",
             data_dir.display(),
             data.problems().len()
@@ -220,20 +233,22 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
         methods: names.clone(),
         pairs: selected.iter().map(|k| k.stem()).collect(),
     };
-    let store = RecordStore::create(&a.out)?;
-    store.write_plan(&plan)?;
     let settings = Settings {
         eval_samples: a.eval_samples,
         geodesics: a.geodesics,
         pairs_at_once: a.pairs_at_once,
         resume: a.resume,
+        force: a.force,
         keep_maps: !a.no_maps,
         ..Settings::default()
     };
     let progress = Progress(progress_bar(a.quiet));
+    // The plan goes in once the sweep is known to start (a refused resume
+    // leaves the directory's plan as it was).
     let mut sweep = Sweep::new(&data, &methods, selected)
         .settings(settings)
-        .store(&store);
+        .store(&store)
+        .plan(&plan);
     if let Some(shard) = a.shard {
         let names = names.clone();
         sweep = sweep.skip(move |i, k| !shard.owns(&names[i], &k.stem()));
@@ -244,19 +259,19 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
     if let Some(shard) = a.shard {
         // The shard's own runs (a shared directory holds the others' too).
         counts = shard_counts(&store, &plan, shard);
-        println!(
+        say!(
             "shard {shard}: {} of the sweep's {} runs",
             counts.ok + counts.failed + counts.timed_out + counts.missing,
             plan.pairs.len() * plan.methods.len()
-        );
+        )?;
     } else if !a.quiet {
-        println!("{}", tables.to_markdown());
+        say!("{}", tables.to_markdown())?;
     }
     let estimated = match tables.estimated_pairs() {
         0 => String::new(),
         n => format!(" ({n} scored by a sample estimate, `~` in the tables)"),
     };
-    println!(
+    say!(
         "{} pairs x {} methods: {} scored, {} failed, {} timed out{estimated} in {:.1} s; tables in {} (peak memory {})",
         plan.pairs.len(),
         plan.methods.len(),
@@ -266,12 +281,33 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
         start.elapsed().as_secs_f64(),
         a.out.join("tables.md").display(),
         peak_memory_mb().map_or("unknown".into(), |m| format!("{m:.0} MB")),
+    )?;
+    warn_unreadable(&store, &plan, counts);
+    let unusable_files = data.problems().len();
+    if a.strict && unusable_files > 0 {
+        note!(
+            "--strict: {unusable_files} files of {} cannot be used (runner dataset-info lists them)",
+            data_dir.display()
+        );
+    }
+    let faults = counts.failed + counts.timed_out + counts.unreadable + unusable_files;
+    Ok(if a.strict && faults > 0 { 1 } else { 0 })
+}
+
+/// Say that record files could not be read (they count as missing), and
+/// why the first could not.
+fn warn_unreadable(store: &RecordStore, plan: &Plan, counts: benchmark::sweep::Counts) {
+    if counts.unreadable == 0 {
+        return;
+    }
+    let first = store
+        .unreadable(plan)
+        .first()
+        .map_or(String::new(), |e| format!("; the first: {e}"));
+    note!(
+        "warning: {} record files cannot be read and count as missing{first}",
+        counts.unreadable
     );
-    Ok(if a.strict && counts.failed + counts.timed_out > 0 {
-        1
-    } else {
-        0
-    })
 }
 
 /// The records of `shard`'s runs of `plan`, counted.
@@ -301,15 +337,16 @@ pub fn tables(results: &[PathBuf], out: Option<&Path>, measure: Measure) -> Resu
         ),
         (_, Some(o)) => {
             let sources: Vec<RecordStore> = results.iter().map(RecordStore::open).collect();
-            let store = RecordStore::open(o);
+            let store = RecordStore::create(o)?;
+            let _lock = SweepLock::acquire(store.dir(), None)?;
             let (plan, merged) = store.merge(&sources)?;
-            println!(
+            say!(
                 "merged {} directories into {}: {} records ({} runs recorded in more than one, with the same result)",
                 results.len(),
                 o.display(),
                 merged.records,
                 merged.duplicates
-            );
+            )?;
             (store, plan)
         }
     };
@@ -320,15 +357,16 @@ pub fn tables(results: &[PathBuf], out: Option<&Path>, measure: Measure) -> Resu
     } else {
         store.tables(&plan, measure).0
     };
-    println!("{}", shown.to_markdown());
-    println!(
+    say!("{}", shown.to_markdown())?;
+    warn_unreadable(&store, &plan, c);
+    say!(
         "{} scored, {} failed, {} timed out, {} missing; tables in {}",
         c.ok,
         c.failed,
         c.timed_out,
         c.missing,
         results.join("tables.md").display()
-    );
+    )?;
     Ok(())
 }
 
@@ -410,6 +448,7 @@ pub fn score(a: &ScoreArgs) -> Result<()> {
         pairs: stems,
     };
     let store = RecordStore::create(&out)?;
+    let _lock = SweepLock::acquire(store.dir(), None)?;
     store.write_plan(&plan)?;
     let methods = [Method::new(Arc::new(maps.clone()))];
     let settings = Settings {
@@ -437,9 +476,9 @@ pub fn score(a: &ScoreArgs) -> Result<()> {
         .run(&benchmark::sweep::Silent)?;
     let (tables, c) = store.write_tables(&plan)?;
     if !a.quiet {
-        println!("{}", tables.to_markdown());
+        say!("{}", tables.to_markdown())?;
     }
-    println!(
+    say!(
         "{} pairs: {} scored, {} failed, {} missing in {:.1} s; tables in {}{}",
         plan.pairs.len(),
         c.ok,
@@ -452,6 +491,6 @@ pub fn score(a: &ScoreArgs) -> Result<()> {
         } else {
             String::new()
         }
-    );
+    )?;
     Ok(())
 }

@@ -49,6 +49,37 @@ pub enum BenchError {
         /// The directory of the other.
         second: PathBuf,
     },
+    /// `--resume` found records made under other settings.
+    #[error(
+        "{}: {runs} recorded runs were made under other settings ({method} on {pair}: {difference}); resume with --force to run them again, or sweep into another directory",
+        dir.display()
+    )]
+    ResumeMismatch {
+        /// The output directory.
+        dir: PathBuf,
+        /// How many recorded runs differ.
+        runs: usize,
+        /// The first such run's method.
+        method: String,
+        /// Its pair.
+        pair: String,
+        /// What differs.
+        difference: String,
+    },
+    /// Another sweep holds the output directory.
+    #[error(
+        "{}: another sweep is writing here ({holder}); wait for it to end, or remove {} if that process is gone",
+        dir.display(),
+        lock.display()
+    )]
+    Locked {
+        /// The output directory.
+        dir: PathBuf,
+        /// The lock file.
+        lock: PathBuf,
+        /// Who holds it: pid, host, shard.
+        holder: String,
+    },
 }
 
 /// Result with [`BenchError`].

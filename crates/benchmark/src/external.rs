@@ -14,7 +14,7 @@
 //! the last lines of the program's standard error. The run's time is the
 //! process's wall time.
 
-use crate::mapfile::{MapFormat, read_correspondence};
+use crate::mapfile::{MapFormat, read_map_file};
 use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -202,10 +202,8 @@ impl ExternalMatcher {
         if spec.command.is_empty() || spec.command[0].trim().is_empty() {
             return Err(spec_err("command", "no program given".into()));
         }
-        if let Some(t) = spec.timeout
-            && !(t.is_finite() && t > 0.0)
-        {
-            return Err(spec_err("timeout", format!("{t} is not a positive time")));
+        if let Some(t) = spec.timeout {
+            crate::sweep::pair_seconds(t).map_err(|reason| spec_err("timeout", reason))?;
         }
         let vars: Vec<(String, String)> = vars
             .iter()
@@ -389,12 +387,15 @@ impl ExternalMatcher {
         if !out_path.exists() {
             return Err(map_error("it wrote no map to {out}".into()));
         }
-        let mut c = read_correspondence(&out_path, self.spec.map_format).map_err(|e| match e {
+        let in_map = |e: crate::BenchError| match e {
             crate::BenchError::Parse { line, reason, .. } => {
                 map_error(format!("line {line} of the map: {reason}"))
             }
             other => map_error(other.to_string()),
-        })?;
+        };
+        let map = read_map_file(&out_path, self.spec.map_format).map_err(in_map)?;
+        map.check(target.mesh(), null.mesh()).map_err(in_map)?;
+        let mut c = map.correspondence;
         match (self.spec.density, c.density) {
             (DeclaredDensity::Sparse, _) => c.density = Density::Sparse,
             (DeclaredDensity::Dense, Density::Sparse) => {
@@ -404,8 +405,6 @@ impl ExternalMatcher {
             }
             (DeclaredDensity::Dense, Density::Dense) => {}
         }
-        c.validate(target.mesh(), null.mesh())
-            .map_err(|e| map_error(e.to_string()))?;
         c.reported_seconds = Some(wall);
         Ok(c.with_diagnostic("process_seconds", wall))
     }

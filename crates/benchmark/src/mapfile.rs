@@ -24,9 +24,9 @@
 //! ranges are checked against the meshes by [`Correspondence::validate`].
 
 use crate::error::{BenchError, Result};
-use mesh_core::{Correspondence, Density, FaceId, SurfacePoint, VertexId};
+use mesh_core::{Correspondence, Density, FaceId, SurfacePoint, TriMesh, VertexId};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The layout of a correspondence file (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -195,6 +195,86 @@ pub fn parse_correspondence(
     text: &str,
     format: Option<MapFormat>,
 ) -> Result<Correspondence> {
+    parse_map_file(path, text, format).map(|m| m.correspondence)
+}
+
+/// A correspondence read from a file, with the line each pair came from
+/// (for messages that point into the file).
+#[derive(Clone, Debug)]
+pub struct MapFile {
+    /// The file.
+    pub path: PathBuf,
+    /// What it holds.
+    pub correspondence: Correspondence,
+    /// The 1-based line of each pair.
+    lines: Vec<usize>,
+    /// Whether its vertex ids are 0-based (`dense0`).
+    zero_based: bool,
+}
+
+impl MapFile {
+    /// Check every point against `y` and `x`: the error names the file, the
+    /// line and the id as the file writes it.
+    pub fn check(&self, y: &TriMesh, x: &TriMesh) -> Result<()> {
+        let c = &self.correspondence;
+        let err = |line: usize, reason: String| BenchError::Parse {
+            path: self.path.clone(),
+            line,
+            reason,
+        };
+        if c.density == Density::Dense && c.pairs.len() != y.n_vertices() {
+            return Err(err(
+                self.lines.last().copied().unwrap_or(0),
+                format!(
+                    "{} points for the {} vertices of Y (a dense map has one per vertex)",
+                    c.pairs.len(),
+                    y.n_vertices()
+                ),
+            ));
+        }
+        for (k, (p, q)) in c.pairs.iter().enumerate() {
+            let line = self.lines.get(k).copied().unwrap_or(0);
+            for (point, mesh, side) in [(p, y, "Y"), (q, x, "X")] {
+                if let Some(problem) = self.point_problem(point, mesh, side) {
+                    return Err(err(line, problem));
+                }
+            }
+        }
+        c.validate(y, x).map_err(|e| err(0, e.to_string()))
+    }
+
+    /// What is wrong with `point` on `mesh` (the shape `side`), numbered as
+    /// the file numbers it.
+    fn point_problem(&self, point: &SurfacePoint, mesh: &TriMesh, side: &str) -> Option<String> {
+        let base = u32::from(!self.zero_based);
+        match *point {
+            SurfacePoint::Vertex(v) if v.idx() >= mesh.n_vertices() => Some(format!(
+                "vertex {} is not a vertex of {side}: it has {} vertices, numbered from {base}",
+                v.0 + base,
+                mesh.n_vertices()
+            )),
+            SurfacePoint::Face { face, .. } if face.idx() >= mesh.n_faces() => Some(format!(
+                "face {} is not a face of {side}: it has {} faces, numbered from 1",
+                face.0 + 1,
+                mesh.n_faces()
+            )),
+            SurfacePoint::Face { face, bary } => point.validate(mesh).err().map(|_| {
+                format!(
+                    "barycentric coordinates {} {} {} on face {} of {side} are not a point of it (each at least 0, summing to 1)",
+                    bary[0],
+                    bary[1],
+                    bary[2],
+                    face.0 + 1
+                )
+            }),
+            SurfacePoint::Vertex(_) => None,
+        }
+    }
+}
+
+/// Parse a correspondence file's text as [`parse_correspondence`] does,
+/// keeping the line of each pair.
+pub fn parse_map_file(path: &Path, text: &str, format: Option<MapFormat>) -> Result<MapFile> {
     let err = |line: usize, reason: String| BenchError::Parse {
         path: path.to_path_buf(),
         line,
@@ -203,7 +283,10 @@ pub fn parse_correspondence(
     let mut format = format;
     let mut singles = Vec::new();
     let mut doubles = Vec::new();
+    let mut lines = Vec::new();
     let mut seen_data = false;
+    // A text editor's byte order mark is not part of the first line.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for (i, raw) in text.lines().enumerate() {
         if !seen_data && let Some(named) = header_format(raw) {
             let named = named.map_err(|r| err(i + 1, r))?;
@@ -231,6 +314,7 @@ pub fn parse_correspondence(
             Line::One(x) => singles.push(x),
             Line::Two(y, x) => doubles.push((y, x)),
         }
+        lines.push(i + 1);
         if !singles.is_empty() && !doubles.is_empty() {
             return Err(err(
                 i + 1,
@@ -250,7 +334,12 @@ pub fn parse_correspondence(
         if format == Some(MapFormat::Surface) && in_order {
             c.density = Density::Dense;
         }
-        return Ok(c);
+        return Ok(MapFile {
+            path: path.to_path_buf(),
+            correspondence: c,
+            lines,
+            zero_based: false,
+        });
     }
     let mut c = Correspondence::sparse(
         singles
@@ -260,7 +349,12 @@ pub fn parse_correspondence(
             .collect(),
     );
     c.density = Density::Dense;
-    Ok(c)
+    Ok(MapFile {
+        path: path.to_path_buf(),
+        correspondence: c,
+        lines,
+        zero_based: format == Some(MapFormat::Dense0),
+    })
 }
 
 /// Read a correspondence file (see [`parse_correspondence`]).
@@ -268,6 +362,12 @@ pub fn read_correspondence(
     path: impl AsRef<Path>,
     format: Option<MapFormat>,
 ) -> Result<Correspondence> {
+    read_map_file(path, format).map(|m| m.correspondence)
+}
+
+/// Read a correspondence file, keeping the line of each pair (see
+/// [`MapFile::check`]).
+pub fn read_map_file(path: impl AsRef<Path>, format: Option<MapFormat>) -> Result<MapFile> {
     let path = path.as_ref();
     let bytes = std::fs::read(path).map_err(|source| mesh_core::MeshError::Io {
         path: path.to_path_buf(),
@@ -281,7 +381,7 @@ pub fn read_correspondence(
             .count(),
         reason: "not UTF-8 text".into(),
     })?;
-    parse_correspondence(path, text, format)
+    parse_map_file(path, text, format)
 }
 
 fn write_point(p: &SurfacePoint, w: &mut impl Write) -> std::io::Result<()> {
@@ -309,7 +409,7 @@ pub fn write_correspondence(c: &Correspondence, w: &mut impl Write) -> std::io::
 
 /// Write `c` to `path` (atomically).
 pub fn save_correspondence(c: &Correspondence, path: impl AsRef<Path>) -> Result<()> {
-    Ok(mesh_core::io::write_atomically(path.as_ref(), |w| {
+    Ok(mesh_core::io::write_output(path.as_ref(), |w| {
         write_correspondence(c, w)
     })?)
 }

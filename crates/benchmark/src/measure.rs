@@ -501,7 +501,7 @@ impl Evaluator {
         sample: Option<&[u32]>,
     ) -> Result<Plan> {
         c.validate(y, &self.x)
-            .map_err(|e| BenchError::Invalid(format!("invalid correspondence: {e}")))?;
+            .map_err(|e| BenchError::Invalid(e.to_string()))?;
         let pairs: Vec<&(SurfacePoint, SurfacePoint)> = match sample {
             Some(sample) => sample
                 .iter()

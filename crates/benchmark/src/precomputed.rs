@@ -2,7 +2,7 @@
 //! `DIR/PAIR.map` (for example `0002.isometry.3.map`) is the map of the
 //! pair `PAIR`, in any format of [`crate::mapfile`].
 
-use crate::mapfile::{MapFormat, read_correspondence};
+use crate::mapfile::{MapFormat, read_map_file};
 use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape};
 use std::path::{Path, PathBuf};
 
@@ -59,14 +59,10 @@ impl Matcher for MapDirectory {
 
     fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
         let path = self.path(target.name());
-        let c =
-            read_correspondence(&path, self.format).map_err(|e| MatchError::Method(Box::new(e)))?;
-        c.validate(target.mesh(), null.mesh()).map_err(|e| {
-            MatchError::Method(Box::new(UnfitMap {
-                path: path.clone(),
-                reason: e.to_string(),
-            }))
-        })?;
+        let map = read_map_file(&path, self.format).map_err(|e| MatchError::Method(Box::new(e)))?;
+        map.check(target.mesh(), null.mesh())
+            .map_err(|e| MatchError::Method(Box::new(e)))?;
+        let c = map.correspondence;
         Ok(c)
     }
 }

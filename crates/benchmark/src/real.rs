@@ -57,6 +57,7 @@ pub fn isometry_pairs(
         .enumerate()
         .map(|(i, m)| Method {
             name: i.to_string(),
+            params: m.name().to_string(),
             matcher: m.clone(),
             timeout: None,
         })

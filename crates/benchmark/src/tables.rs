@@ -57,6 +57,10 @@ pub struct Record {
     /// The method's diagnostics.
     #[serde(default)]
     pub diagnostics: Vec<(String, f64)>,
+    /// The settings it was made under (absent in records of older sweeps
+    /// and of `runner evaluate`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<crate::sweep::Provenance>,
 }
 
 impl Record {

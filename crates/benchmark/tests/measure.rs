@@ -208,6 +208,7 @@ fn rec(method: &str, pair: &str, d: Option<f64>) -> Record {
         }),
         seconds: 0.1,
         diagnostics: vec![],
+        provenance: None,
     }
 }
 

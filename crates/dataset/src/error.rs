@@ -17,6 +17,14 @@ pub enum DatasetError {
         /// What needed it.
         reason: String,
     },
+    /// A file is present but cannot be used (its header, its labels...).
+    #[error("{file}: {reason}")]
+    Unusable {
+        /// The file.
+        file: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// Two files disagree (a label file and its mesh, say).
     #[error("{file}: {reason}")]
     Mismatch {

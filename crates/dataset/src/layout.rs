@@ -280,10 +280,7 @@ impl Dataset {
             .pairs
             .iter()
             .find(|p| p.key == *key)
-            .ok_or_else(|| DatasetError::Missing {
-                file: self.dir.join(format!("{}.off", key.stem())),
-                reason: "not a usable pair of this dataset".into(),
-            })?;
+            .ok_or_else(|| self.why_unusable(key))?;
         let null = self.null_entry(key.shape)?;
         let mesh = io::read_mesh(&e.mesh)?;
         let labels = io::read_labels(&e.labels, Some(null.n_vertices))?;
@@ -298,6 +295,45 @@ impl Dataset {
             });
         }
         Ok(LoadedPair { mesh, labels })
+    }
+
+    /// Why `key` is not a usable pair: the scan's problem with one of its
+    /// files or its null's, else its mesh is missing.
+    fn why_unusable(&self, key: &PairKey) -> DatasetError {
+        let stem = format!("{}.", key.stem());
+        let null = format!("{}.", null_stem(key.shape));
+        let own = |p: &&Problem| {
+            p.file
+                .file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with(&stem) || n.starts_with(&null))
+        };
+        match self.problems.iter().find(own) {
+            Some(p) => DatasetError::Unusable {
+                file: p.file.clone(),
+                reason: p.reason.clone(),
+            },
+            None => DatasetError::Missing {
+                file: self.dir.join(format!("{}.off", key.stem())),
+                reason: "not a pair of this dataset".into(),
+            },
+        }
+    }
+
+    /// The files a run of `key` reads: the null's mesh and symmetry map
+    /// (when it has one), the pair's mesh and labels; those the dataset
+    /// lacks are left out.
+    pub fn pair_files(&self, key: &PairKey) -> Vec<&Path> {
+        let mut files = Vec::with_capacity(4);
+        if let Some(null) = self.nulls.get(&key.shape) {
+            files.push(null.mesh.as_path());
+            files.extend(null.sym.as_deref());
+        }
+        if let Some(pair) = self.pairs.iter().find(|p| p.key == *key) {
+            files.push(pair.mesh.as_path());
+            files.push(pair.labels.as_path());
+        }
+        files
     }
 
     /// The symmetry map of the null of `shape`: its `.sym` file, or when that is

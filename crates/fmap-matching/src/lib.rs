@@ -215,7 +215,7 @@ impl FmMatcher {
             "fmap/{}/{}/{}/{}",
             p.k_max, p.subsample, p.search_radius, p.spike_ratio
         );
-        shape.cache().get_or_try_insert(&key, || {
+        shape.cached(&key, || {
             let n = shape.mesh().n_vertices();
             // The basis: `k_max` eigenfunctions, or as many as a small mesh
             // has (the pair then works at the smaller shape's size).

@@ -207,11 +207,9 @@ impl Engine {
 /// shares it.
 pub fn shape_engine(shape: &Shape, method: Method) -> std::result::Result<Arc<Engine>, MatchError> {
     let topo = shape.topology()?;
-    shape
-        .cache()
-        .get_or_try_insert(&format!("geodesics/{}", method.name()), || {
-            Engine::new(method, shape.mesh(), &topo).map_err(MatchError::from)
-        })
+    shape.cached(&format!("geodesics/{}", method.name()), || {
+        Engine::new(method, shape.mesh(), &topo).map_err(MatchError::from)
+    })
 }
 
 /// The targets a truncated front still has to reach.

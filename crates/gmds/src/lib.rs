@@ -95,7 +95,7 @@ impl GmdsMatcher {
         let p = &self.params;
         let key = format!("gmds/coarse/{}/{}", p.coarse_vertices, p.init_candidates);
         let topo = null.topology()?;
-        null.cache().get_or_try_insert(&key, || {
+        null.cached(&key, || {
             Coarse::new(null.mesh(), &topo, p.coarse_vertices, p.init_candidates)
         })
     }

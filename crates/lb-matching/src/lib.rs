@@ -133,16 +133,14 @@ impl LbMatcher {
         let p = &self.params;
         let count = p.sign_points.max(p.pool);
         let key = format!("lb-matching/{}/{}/{count}", self.kind.name(), p.k + 1);
-        shape
-            .cache()
-            .get_or_try_insert(&key, || ShapeData::new(shape, self.kind, p.k + 1, count))
+        shape.cached(&key, || ShapeData::new(shape, self.kind, p.k + 1, count))
     }
 
     /// The candidate pool of a null shape, computed once (cached).
     pub fn pool(&self, null: &Shape) -> Result<Arc<Pool>, MatchError> {
         let data = self.shape_data(null)?;
         let key = format!("lb-matching/pool/{}", self.params.pool);
-        null.cache().get_or_try_insert(&key, || {
+        null.cached(&key, || {
             let engine = shape_engine(null, Method::Fmm)?;
             Pool::new(&engine, &data, self.params.pool)
         })

@@ -30,6 +30,14 @@ pub enum MeshError {
         /// The file.
         path: PathBuf,
     },
+    /// An output path cannot be written (checked before any work).
+    #[error("{path}: {problem}")]
+    BadOutput {
+        /// The path as given.
+        path: PathBuf,
+        /// Why it cannot take the output.
+        problem: crate::io::OutputProblem,
+    },
     /// A mesh read from a file failed validation.
     #[error("{path}: {source}")]
     InFile {
@@ -132,6 +140,7 @@ impl MeshError {
             e @ (MeshError::Io { .. }
             | MeshError::Parse { .. }
             | MeshError::UnknownFormat { .. }
+            | MeshError::BadOutput { .. }
             | MeshError::InFile { .. }) => e,
             other => MeshError::InFile {
                 path: path.into(),

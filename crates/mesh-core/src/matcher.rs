@@ -249,6 +249,15 @@ pub enum MatchError {
     /// An error of the method's own type (for example an external program's).
     #[error(transparent)]
     Method(Box<dyn std::error::Error + Send + Sync>),
+    /// A per-shape computation failed: which shape (its role and file when
+    /// the caller said, see [`Shape::with_origin`]), and why.
+    #[error("{shape}: {source}")]
+    InShape {
+        /// The shape, as [`Shape::origin`] names it.
+        shape: String,
+        /// What failed.
+        source: Box<MatchError>,
+    },
 }
 
 type Slot = Arc<Mutex<Option<Arc<dyn Any + Send + Sync>>>>;
@@ -330,6 +339,7 @@ impl ShapeCache {
 #[derive(Debug)]
 pub struct Shape {
     name: String,
+    origin: Option<String>,
     mesh: Arc<TriMesh>,
     cache: ShapeCache,
     bases: Mutex<HashMap<LaplacianKind, Arc<Eigenbasis>>>,
@@ -340,6 +350,7 @@ impl Shape {
     pub fn new(name: impl Into<String>, mesh: TriMesh) -> Self {
         Self {
             name: name.into(),
+            origin: None,
             mesh: Arc::new(mesh),
             cache: ShapeCache::default(),
             bases: Mutex::new(HashMap::new()),
@@ -349,6 +360,42 @@ impl Shape {
     /// The shape's name (for example `0002.isometry.3`).
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// Say where the shape comes from, for error messages (for example
+    /// `Y = data/0002.holes.3.off`).
+    pub fn with_origin(mut self, origin: impl Into<String>) -> Self {
+        self.origin = Some(origin.into());
+        self
+    }
+
+    /// The shape as error messages name it: its origin, else its name.
+    pub fn origin(&self) -> &str {
+        self.origin.as_deref().unwrap_or(&self.name)
+    }
+
+    /// `error` as this shape's (unless it already names a shape).
+    pub fn blame(&self, error: MatchError) -> MatchError {
+        match error {
+            e @ MatchError::InShape { .. } => e,
+            e @ (MatchError::TimedOut { .. } | MatchError::InvalidParameter { .. }) => e,
+            e => MatchError::InShape {
+                shape: self.origin().to_string(),
+                source: Box::new(e),
+            },
+        }
+    }
+
+    /// A per-shape result under `key` in the shape's cache, computed once
+    /// with `make`; a failure names the shape.
+    pub fn cached<T: Any + Send + Sync>(
+        &self,
+        key: &str,
+        make: impl FnOnce() -> Result<T, MatchError>,
+    ) -> Result<Arc<T>, MatchError> {
+        self.cache
+            .get_or_try_insert(key, make)
+            .map_err(|e| self.blame(e))
     }
 
     /// The mesh.
@@ -363,18 +410,15 @@ impl Shape {
 
     /// The topology, computed once.
     pub fn topology(&self) -> Result<Arc<Topology>, MatchError> {
-        self.cache.get_or_try_insert("topology", || {
-            Ok::<_, MatchError>(Topology::new(&self.mesh))
-        })
+        self.cached("topology", || Ok(Topology::new(&self.mesh)))
     }
 
     /// A Laplacian, computed once.
     pub fn operator(&self, kind: LaplacianKind) -> Result<Arc<Operator>, MatchError> {
         let topo = self.topology()?;
-        self.cache
-            .get_or_try_insert(&format!("laplacian/{}", kind.name()), || {
-                laplacian(&self.mesh, &topo, kind).map_err(MatchError::from)
-            })
+        self.cached(&format!("laplacian/{}", kind.name()), || {
+            laplacian(&self.mesh, &topo, kind).map_err(MatchError::from)
+        })
     }
 
     /// An eigenbasis with at least `k` pairs (the first `k` columns are the `k`
@@ -390,7 +434,8 @@ impl Shape {
             return Ok(b.clone());
         }
         let op = self.operator(kind)?;
-        let b = Arc::new(eigenbasis(&op, &SpectrumParams::new(k))?);
+        let b =
+            Arc::new(eigenbasis(&op, &SpectrumParams::new(k)).map_err(|e| self.blame(e.into()))?);
         bases.insert(kind, b.clone());
         Ok(b)
     }

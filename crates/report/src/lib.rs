@@ -133,7 +133,7 @@ pub fn write_report(
         pictures: &pictures,
         no_pictures: no_pictures.as_deref(),
     });
-    mesh_core::io::write_atomically(html, |w| {
+    mesh_core::io::write_output(html, |w| {
         use std::io::Write;
         w.write_all(page.as_bytes())
     })?;
@@ -174,7 +174,7 @@ fn write_curves(
 }
 
 fn write_text(path: &Path, text: &str) -> Result<()> {
-    mesh_core::io::write_atomically(path, |w| {
+    mesh_core::io::write_output(path, |w| {
         use std::io::Write;
         w.write_all(text.as_bytes())
     })?;

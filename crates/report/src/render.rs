@@ -127,7 +127,7 @@ impl Picture {
     /// Write the picture as PNG to `path` (atomically).
     pub fn save(&self, path: &Path) -> Result<()> {
         let png = self.to_png();
-        mesh_core::io::write_atomically(path, |w| {
+        mesh_core::io::write_output(path, |w| {
             use std::io::Write;
             w.write_all(&png)
         })

@@ -79,7 +79,7 @@ pub const SAMPLE_POINTS: usize = 2000;
 /// if it has fewer), cached: each null's serves all its pairs.
 pub fn samples(shape: &Shape) -> Result<Arc<Vec<u32>>, MatchError> {
     let key = format!("spectral-matching/samples/{SAMPLE_POINTS}");
-    shape.cache().get_or_try_insert(&key, || {
+    shape.cached(&key, || {
         let pts = shape.mesh().positions();
         if pts.len() <= SAMPLE_POINTS {
             return Ok::<_, MatchError>((0..pts.len() as u32).collect());
@@ -158,7 +158,7 @@ impl SpectralMatcher {
             self.params.distance,
             self.kind.name()
         );
-        shape.cache().get_or_try_insert(&key, || {
+        shape.cached(&key, || {
             let topo = shape.topology()?;
             let mesh = shape.mesh();
             let w: Vec<f64> = match self.params.distance {

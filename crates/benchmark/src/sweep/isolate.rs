@@ -95,3 +95,20 @@ pub fn run_isolated(
         ),
     }
 }
+
+/// The longest time-out a pair may be given, in seconds (about 116 days):
+/// beyond it a time-out is a typo, and `Duration` cannot hold every `f64`.
+pub const MAX_PAIR_SECONDS: f64 = 1e7;
+
+/// `seconds` as a pair's time-out, or why it cannot be one.
+pub fn pair_seconds(seconds: f64) -> std::result::Result<Duration, String> {
+    if seconds.is_nan() || seconds <= 0.0 {
+        return Err(format!("{seconds} is not a positive number of seconds"));
+    }
+    if seconds > MAX_PAIR_SECONDS {
+        return Err(format!(
+            "{seconds:e} s is more than the largest time-out ({MAX_PAIR_SECONDS:e} s)"
+        ));
+    }
+    Ok(Duration::from_secs_f64(seconds))
+}

@@ -14,10 +14,16 @@
 //! interrupted sweep loses nothing written and ends with the same tables.
 
 mod isolate;
+mod lock;
+mod provenance;
 mod shard;
 mod store;
 
-pub use isolate::{METHOD_THREAD, Outcome, quiet_method_panics, run_isolated};
+pub use isolate::{
+    MAX_PAIR_SECONDS, METHOD_THREAD, Outcome, pair_seconds, quiet_method_panics, run_isolated,
+};
+pub use lock::SweepLock;
+pub use provenance::{Provenance, files_digest, program};
 pub use shard::Shard;
 pub use store::{Counts, Merged, Plan, RecordStore};
 
@@ -27,6 +33,7 @@ use crate::measure::{EvalSamples, Evaluator};
 use crate::tables::{Record, Status};
 use dataset::{Dataset, PairKey};
 use mesh_core::{Correspondence, Matcher, Shape};
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -42,6 +49,10 @@ pub struct Method {
     pub matcher: Arc<dyn Matcher>,
     /// Time-out of one pair (`None`: no limit).
     pub timeout: Option<Duration>,
+    /// What besides the program decides its results (the built-in method
+    /// and the parameters given, an external program's command), as
+    /// records carry it: `--resume` reuses only records made with the same.
+    pub params: String,
 }
 
 impl Method {
@@ -49,6 +60,7 @@ impl Method {
     pub fn new(matcher: Arc<dyn Matcher>) -> Self {
         Self {
             name: matcher.name().to_string(),
+            params: matcher.name().to_string(),
             matcher,
             timeout: None,
         }
@@ -60,6 +72,7 @@ impl std::fmt::Debug for Method {
         f.debug_struct("Method")
             .field("name", &self.name)
             .field("timeout", &self.timeout)
+            .field("params", &self.params)
             .finish()
     }
 }
@@ -76,8 +89,14 @@ pub struct Settings {
     /// Pairs of a null run at once, each in a thread of its own (default 2;
     /// one pair at a time leaves a third of two cores idle).
     pub pairs_at_once: usize,
-    /// Skip the runs already recorded in the store.
+    /// Skip the runs already recorded in the store (made under the same
+    /// settings; other records stop the sweep before it starts, see
+    /// `force`).
     pub resume: bool,
+    /// With `resume`, run again the recorded runs made under other
+    /// settings (another dataset, measure, method parameters or program)
+    /// instead of refusing to mix them.
+    pub force: bool,
     /// Keep each scored run's map and per-point errors in the store (what
     /// the report draws).
     pub keep_maps: bool,
@@ -91,6 +110,7 @@ impl Default for Settings {
             field_budget: DEFAULT_BUDGET,
             pairs_at_once: 2,
             resume: false,
+            force: false,
             keep_maps: true,
         }
     }
@@ -137,6 +157,7 @@ pub struct Sweep<'a> {
     pairs: Vec<PairKey>,
     settings: Settings,
     store: Option<&'a RecordStore>,
+    plan: Option<&'a Plan>,
     skip: Option<SkipRule<'a>>,
 }
 
@@ -150,6 +171,7 @@ impl<'a> Sweep<'a> {
             pairs,
             settings: Settings::default(),
             store: None,
+            plan: None,
             skip: None,
         }
     }
@@ -166,21 +188,89 @@ impl<'a> Sweep<'a> {
         self
     }
 
+    /// Write `plan` into the store (`sweep.json`) once the runs are known to
+    /// start: a resume refused for mixed settings leaves the old plan.
+    pub fn plan(mut self, plan: &'a Plan) -> Self {
+        self.plan = Some(plan);
+        self
+    }
+
     /// Leave out the runs `(method index, pair)` for which `skip` is true.
     pub fn skip(mut self, skip: impl Fn(usize, &PairKey) -> bool + Sync + 'a) -> Self {
         self.skip = Some(Box::new(skip));
         self
     }
 
-    /// Whether `(method i, pair)` is still to run.
-    fn wanted(&self, i: usize, key: &PairKey) -> bool {
-        if self.skip.as_ref().is_some_and(|s| s(i, key)) {
-            return false;
+    /// The settings a run of `key` by method `i` is made under, `data`
+    /// the digest of the pair's files.
+    fn provenance(&self, i: usize, data: &str) -> Provenance {
+        Provenance {
+            data: data.to_string(),
+            measure: format!(
+                "eval_samples {}, geodesics {}",
+                match self.settings.eval_samples {
+                    EvalSamples::All => "all".to_string(),
+                    EvalSamples::Count(n) => n.to_string(),
+                },
+                self.settings.geodesics.name()
+            ),
+            method: self.methods[i].params.clone(),
+            program: program(),
         }
-        !(self.settings.resume
-            && self
-                .store
-                .is_some_and(|s| s.read(&self.methods[i].name, &key.stem()).is_some()))
+    }
+
+    /// Each pair with the methods still to run on it, and the digest of its
+    /// files. With `resume`, a run recorded under the same settings is
+    /// left out; one recorded under others is an error (the first is
+    /// named), or with `force` is run again.
+    #[allow(clippy::type_complexity)]
+    fn runs_left(&self) -> Result<(Vec<(PairKey, Vec<usize>)>, HashMap<PairKey, String>)> {
+        let mut left = Vec::with_capacity(self.pairs.len());
+        let mut digests = HashMap::with_capacity(self.pairs.len());
+        let mut mismatched: Vec<(usize, PairKey, String)> = Vec::new();
+        for key in &self.pairs {
+            let data = files_digest(self.data.pair_files(key));
+            let mut methods = Vec::new();
+            for i in 0..self.methods.len() {
+                if self.skip.as_ref().is_some_and(|s| s(i, key)) {
+                    continue;
+                }
+                let recorded = match self.store {
+                    Some(store) if self.settings.resume => {
+                        store.read(&self.methods[i].name, &key.stem())
+                    }
+                    _ => None,
+                };
+                let Some(record) = recorded else {
+                    methods.push(i);
+                    continue;
+                };
+                let now = self.provenance(i, &data);
+                let difference = match &record.provenance {
+                    Some(then) => then.difference(&now),
+                    None => Some("no settings recorded (an older sweep)".to_string()),
+                };
+                if let Some(difference) = difference {
+                    mismatched.push((i, *key, difference));
+                    methods.push(i);
+                }
+            }
+            left.push((*key, methods));
+            digests.insert(*key, data);
+        }
+        if let (Some((i, key, difference)), false) = (mismatched.first(), self.settings.force) {
+            return Err(BenchError::ResumeMismatch {
+                dir: self
+                    .store
+                    .map(|s| s.dir().to_path_buf())
+                    .unwrap_or_default(),
+                runs: mismatched.len(),
+                method: self.methods[*i].name.clone(),
+                pair: key.stem(),
+                difference: difference.clone(),
+            });
+        }
+        Ok((left, digests))
     }
 
     /// Run the sweep; returns the records of the runs it made (not those it
@@ -197,21 +287,19 @@ impl<'a> Sweep<'a> {
             made.lock().unwrap_or_else(|p| p.into_inner()).push(record);
             Ok(())
         };
+        let (left, digests) = self.runs_left()?;
+        if let (Some(store), Some(plan)) = (self.store, self.plan) {
+            store.write_plan(plan)?;
+        }
         let runs = self.pairs.len() * self.methods.len();
         observer.planned(runs);
         let mut shapes: Vec<u16> = self.pairs.iter().map(|k| k.shape).collect();
         shapes.dedup();
         for shape in shapes {
-            let todo: Vec<(PairKey, Vec<usize>)> = self
-                .pairs
+            let todo: Vec<(PairKey, Vec<usize>)> = left
                 .iter()
-                .filter(|k| k.shape == shape)
-                .map(|k| {
-                    let left = (0..self.methods.len())
-                        .filter(|&i| self.wanted(i, k))
-                        .collect();
-                    (*k, left)
-                })
+                .filter(|(k, _)| k.shape == shape)
+                .cloned()
                 .collect();
             let skipped = todo.iter().map(|(_, l)| self.methods.len() - l.len()).sum();
             observer.skipped(skipped);
@@ -232,7 +320,8 @@ impl<'a> Sweep<'a> {
                     let msg = format!("null shape {shape:04}: {e}");
                     for (key, left) in &todo {
                         for &i in left {
-                            emit(self.record(i, key, Status::Failed, Some(msg.clone())))?;
+                            let rec = self.record(i, key, Status::Failed, Some(msg.clone()));
+                            emit(self.with_provenance(rec, i, &digests[key]))?;
                         }
                     }
                     continue;
@@ -240,6 +329,9 @@ impl<'a> Sweep<'a> {
             };
             let work: Vec<&(PairKey, Vec<usize>)> =
                 todo.iter().filter(|(_, left)| !left.is_empty()).collect();
+            let emit = |i: usize, key: &PairKey, rec: Record| {
+                emit(self.with_provenance(rec, i, &digests[key]))
+            };
             self.run_pairs(&work, &null, &evaluator, observer, &emit)?;
         }
         Ok(made.into_inner().unwrap_or_else(|p| p.into_inner()))
@@ -249,7 +341,16 @@ impl<'a> Sweep<'a> {
     fn prepare_null(&self, shape: u16, needed: &[usize]) -> Result<(Arc<Shape>, Evaluator)> {
         let null_mesh = self.data.null_mesh(shape)?;
         let sym = self.data.symmetry(shape)?;
-        let null = Arc::new(Shape::new(format!("{shape:04}.null.0"), null_mesh.clone()));
+        let origin = self
+            .data
+            .nulls()
+            .get(&shape)
+            .map(|e| format!("X = {}", e.mesh.display()));
+        let mut null = Shape::new(format!("{shape:04}.null.0"), null_mesh.clone());
+        if let Some(origin) = origin {
+            null = null.with_origin(origin);
+        }
+        let null = Arc::new(null);
         // A failed or panicking preparation fails again on each pair, where
         // it is recorded; it does not stop the sweep.
         for m in needed.iter().map(|&i| &self.methods[i]) {
@@ -274,7 +375,7 @@ impl<'a> Sweep<'a> {
         null: &Arc<Shape>,
         evaluator: &Evaluator,
         observer: &dyn Observer,
-        emit: &(dyn Fn(Record) -> Result<()> + Sync),
+        emit: &(dyn Fn(usize, &PairKey, Record) -> Result<()> + Sync),
     ) -> Result<()> {
         let next = AtomicUsize::new(0);
         let stop = AtomicBool::new(false);
@@ -321,7 +422,14 @@ impl<'a> Sweep<'a> {
             score: None,
             seconds: 0.0,
             diagnostics: vec![],
+            provenance: None,
         }
+    }
+
+    /// `record` with the settings it was made under.
+    fn with_provenance(&self, mut record: Record, i: usize, data: &str) -> Record {
+        record.provenance = Some(self.provenance(i, data));
+        record
     }
 
     /// Run the methods `left` on the pair `key`, score them together (shared
@@ -333,18 +441,30 @@ impl<'a> Sweep<'a> {
         null: &Arc<Shape>,
         evaluator: &Evaluator,
         observer: &dyn Observer,
-        emit: &(dyn Fn(Record) -> Result<()> + Sync),
+        emit: &(dyn Fn(usize, &PairKey, Record) -> Result<()> + Sync),
     ) -> Result<()> {
         let pair = match self.data.load(key) {
             Ok(p) => p,
             Err(e) => {
                 for &i in left {
-                    emit(self.record(i, key, Status::Failed, Some(e.to_string())))?;
+                    emit(
+                        i,
+                        key,
+                        self.record(i, key, Status::Failed, Some(e.to_string())),
+                    )?;
                 }
                 return Ok(());
             }
         };
-        let target = Arc::new(Shape::new(key.stem(), pair.mesh.clone()));
+        let origin = self
+            .data
+            .pairs()
+            .iter()
+            .find(|p| p.key == *key)
+            .map_or_else(|| key.stem(), |p| p.mesh.display().to_string());
+        let target = Arc::new(
+            Shape::new(key.stem(), pair.mesh.clone()).with_origin(format!("Y = {origin}")),
+        );
         let mut outcomes = Vec::new();
         for &i in left {
             let m = &self.methods[i];
@@ -396,7 +516,7 @@ impl<'a> Sweep<'a> {
                     rec.message = Some(msg);
                 }
             }
-            emit(rec)?;
+            emit(i, key, rec)?;
         }
         Ok(())
     }

@@ -82,9 +82,33 @@ fn run_hash(method: &str, pair: &str) -> u64 {
 /// FNV-1a, 64 bits: fixed here, so a run's shard never changes with a
 /// compiler's or a crate's hasher.
 fn fnv1a(bytes: impl Iterator<Item = u8>) -> u64 {
+    let mut hash = Fnv1a::new();
+    for b in bytes {
+        hash.write(&[b]);
+    }
+    hash.finish()
+}
+
+/// The FNV-1a hash, 64 bits, fed in pieces.
+pub(crate) struct Fnv1a(u64);
+
+impl Fnv1a {
     const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
     const PRIME: u64 = 0x0100_0000_01b3;
-    bytes.fold(OFFSET, |h, b| (h ^ u64::from(b)).wrapping_mul(PRIME))
+
+    pub(crate) fn new() -> Self {
+        Self(Self::OFFSET)
+    }
+
+    pub(crate) fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(Self::PRIME);
+        }
+    }
+
+    pub(crate) fn finish(&self) -> u64 {
+        self.0
+    }
 }
 
 #[cfg(test)]

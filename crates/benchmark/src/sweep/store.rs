@@ -37,8 +37,12 @@ pub struct Counts {
     pub failed: usize,
     /// Timed out.
     pub timed_out: usize,
-    /// Not recorded.
+    /// Not recorded, or recorded in a file that cannot be read (those are
+    /// also counted in `unreadable`).
     pub missing: usize,
+    /// Record files present but unreadable (see
+    /// [`RecordStore::unreadable`]).
+    pub unreadable: usize,
 }
 
 impl Counts {
@@ -81,6 +85,12 @@ impl RecordStore {
     /// Use `dir` (created if absent).
     pub fn create(dir: impl Into<PathBuf>) -> Result<Self> {
         let dir = dir.into();
+        if dir.exists() && !dir.is_dir() {
+            return Err(BenchError::Mesh(MeshError::BadOutput {
+                path: dir,
+                problem: mesh_core::io::OutputProblem::NotDirectory,
+            }));
+        }
         std::fs::create_dir_all(&dir).map_err(io_error(&dir))?;
         Ok(Self { dir })
     }
@@ -133,7 +143,7 @@ impl RecordStore {
             std::fs::create_dir_all(dir).map_err(io_error(dir))?;
         }
         mapfile::save_correspondence(c, &map)?;
-        mesh_core::io::write_atomically(&errs, |w| {
+        mesh_core::io::write_output(&errs, |w| {
             use std::io::Write;
             writeln!(
                 w,
@@ -176,8 +186,47 @@ impl RecordStore {
 
     /// The record of `(method, pair)`, if one is stored and readable.
     pub fn read(&self, method: &str, pair: &str) -> Option<Record> {
-        let text = std::fs::read_to_string(self.record_path(method, pair)).ok()?;
-        serde_json::from_str(&text).ok()
+        self.read_checked(method, pair).ok().flatten()
+    }
+
+    /// The record of `(method, pair)`: `None` if there is no file, an error
+    /// naming the file if it cannot be read or is not a record of that run.
+    pub fn read_checked(&self, method: &str, pair: &str) -> Result<Option<Record>> {
+        let path = self.record_path(method, pair);
+        let text = match std::fs::read_to_string(&path) {
+            Ok(text) => text,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(io_error(&path)(e)),
+        };
+        let record: Record = serde_json::from_str(&text).map_err(|e| BenchError::Parse {
+            path: path.clone(),
+            line: e.line(),
+            reason: format!("not a record: {e}"),
+        })?;
+        if record.method != method || record.pair != pair {
+            return Err(BenchError::Parse {
+                path,
+                line: 0,
+                reason: format!(
+                    "the record of {} on {}, not of {method} on {pair}",
+                    record.method, record.pair
+                ),
+            });
+        }
+        Ok(Some(record))
+    }
+
+    /// Why each of `plan`'s record files that exists cannot be read.
+    pub fn unreadable(&self, plan: &Plan) -> Vec<BenchError> {
+        let mut errors = Vec::new();
+        for m in &plan.methods {
+            for p in &plan.pairs {
+                if let Err(e) = self.read_checked(m, p) {
+                    errors.push(e);
+                }
+            }
+        }
+        errors
     }
 
     /// Store `record`, replacing any earlier one.
@@ -216,7 +265,11 @@ impl RecordStore {
         let mut counts = Counts::default();
         for m in &plan.methods {
             for p in &plan.pairs {
-                let record = self.read(m, p);
+                let record = self.read_checked(m, p);
+                if record.is_err() {
+                    counts.unreadable += 1;
+                }
+                let record = record.ok().flatten();
                 counts.add(record.as_ref().map(|r| r.status));
                 records.extend(record);
             }
@@ -328,7 +381,7 @@ impl RecordStore {
             ("tables.tex", tables.to_latex()),
             ("tables.json", json + "\n"),
         ] {
-            mesh_core::io::write_atomically(&self.dir.join(name), |w| {
+            mesh_core::io::write_output(&self.dir.join(name), |w| {
                 use std::io::Write;
                 w.write_all(text.as_bytes())
             })?;
@@ -349,7 +402,7 @@ fn copy_file(from: &Path, to: &Path) -> Result<()> {
         std::fs::create_dir_all(dir).map_err(io_error(dir))?;
     }
     let mut input = std::fs::File::open(from).map_err(io_error(from))?;
-    mesh_core::io::write_atomically(to, |w| std::io::copy(&mut input, w).map(|_| ()))?;
+    mesh_core::io::write_output(to, |w| std::io::copy(&mut input, w).map(|_| ()))?;
     Ok(())
 }
 
@@ -383,7 +436,7 @@ fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
             path.display()
         ))
     })?;
-    mesh_core::io::write_atomically(path, |w| {
+    mesh_core::io::write_output(path, |w| {
         use std::io::Write;
         w.write_all(text.as_bytes())?;
         w.write_all(b"\n")

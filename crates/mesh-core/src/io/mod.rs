@@ -7,11 +7,13 @@
 mod labels;
 mod obj;
 mod off;
+mod output;
 mod ply;
 
 pub use labels::{parse_labels, write_labels};
 pub use obj::{parse_obj, write_obj};
 pub use off::{off_counts, parse_off, write_off};
+pub use output::{Output, OutputKind, OutputProblem, Sink, write_output};
 pub use ply::{PlyEncoding, parse_ply, write_ply};
 
 use crate::error::{MeshError, Result};
@@ -76,7 +78,7 @@ pub fn write_mesh(mesh: &TriMesh, path: impl AsRef<Path>) -> Result<()> {
     let format = Format::from_path(path).ok_or_else(|| MeshError::UnknownFormat {
         path: path.to_path_buf(),
     })?;
-    write_atomically(path, |w| match format {
+    write_output(path, |w| match format {
         Format::Off => write_off(mesh, w),
         Format::Obj => write_obj(mesh, w),
         Format::Ply => write_ply(mesh, PlyEncoding::BinaryLittleEndian, w),
@@ -93,31 +95,5 @@ pub fn read_labels(path: impl AsRef<Path>, targets: Option<usize>) -> Result<Vec
 
 /// Write 0-based indices as a 1-based labels file, atomically.
 pub fn save_labels(labels: &[u32], path: impl AsRef<Path>) -> Result<()> {
-    write_atomically(path.as_ref(), |w| write_labels(labels, w))
-}
-
-/// Write through a buffered temporary file beside `path`, then rename it into place.
-pub fn write_atomically(
-    path: &Path,
-    body: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
-) -> Result<()> {
-    use std::io::Write;
-    let io_err = |source| MeshError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let mut tmp_name = path.file_name().unwrap_or_default().to_os_string();
-    tmp_name.push(format!(".tmp{}", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
-    let file = std::fs::File::create(&tmp).map_err(io_err)?;
-    let mut w = std::io::BufWriter::new(file);
-    let res = body(&mut w)
-        .and_then(|_| w.flush())
-        .and_then(|_| w.get_ref().sync_all());
-    if let Err(e) = res {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io_err(e));
-    }
-    drop(w);
-    std::fs::rename(&tmp, path).map_err(io_err)
+    write_output(path.as_ref(), |w| write_labels(labels, w))
 }

@@ -47,7 +47,10 @@ impl<'a> Lines<'a> {
 }
 
 /// Decode a file's bytes as UTF-8 text, or say where it is not.
+/// `bytes` as UTF-8 text, without the byte order mark some editors write
+/// first.
 pub(crate) fn as_text<'a>(path: &Path, bytes: &'a [u8]) -> Result<&'a str> {
+    let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
     std::str::from_utf8(bytes).map_err(|e| {
         let upto = &bytes[..e.valid_up_to()];
         let line = upto.iter().filter(|&&b| b == b'\n').count() + 1;
@@ -158,6 +161,7 @@ pub fn off_counts(path: &Path) -> Result<(usize, usize)> {
 
 /// Parse OFF text; `path` is used in error messages only.
 pub fn parse_off(path: &Path, text: &str) -> Result<TriMesh> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let err = |line: usize, reason: String| MeshError::Parse {
         path: path.to_path_buf(),
         line,

@@ -26,12 +26,12 @@ pub enum PlyEncoding {
     BinaryBigEndian,
 }
 
-/// A library's message folded onto one line.
+/// A library's message folded onto one line, without the parser state it
+/// may append (` Error: ParseError { ... }`).
 fn one_line(e: impl std::fmt::Display) -> String {
-    e.to_string()
-        .split_whitespace()
-        .collect::<Vec<_>>()
-        .join(" ")
+    let text = e.to_string();
+    let text = text.split(" Error: ParseError").next().unwrap_or(&text);
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 fn scalar(p: &Property) -> Option<f64> {
@@ -60,6 +60,60 @@ fn index_list(p: &Property) -> Option<Vec<i64>> {
     })
 }
 
+/// The scalar type names a PLY header may use.
+const PLY_TYPES: [&str; 16] = [
+    "char", "uchar", "short", "ushort", "int", "uint", "float", "double", "int8", "uint8", "int16",
+    "uint16", "int32", "uint32", "float32", "float64",
+];
+
+/// The header's `property` lines checked before the library parses them,
+/// so that a bad one is named in a sentence (the library's message is a
+/// parser's internal state).
+fn check_properties(bytes: &[u8]) -> std::result::Result<(), (usize, String)> {
+    let known = |t: &str| PLY_TYPES.contains(&t);
+    let expected = || PLY_TYPES.join(", ");
+    for (i, raw) in bytes.split(|&b| b == b'\n').enumerate().take(10_000) {
+        let line = String::from_utf8_lossy(raw);
+        let tokens: Vec<&str> = line.split_whitespace().collect();
+        match tokens.as_slice() {
+            ["end_header", ..] => return Ok(()),
+            ["property", "list", count, item, _name, ..] => {
+                for t in [count, item] {
+                    if !known(t) {
+                        return Err((
+                            i + 1,
+                            format!(
+                                "unknown property type `{t}` (expected one of {})",
+                                expected()
+                            ),
+                        ));
+                    }
+                }
+            }
+            ["property", "list", ..] => {
+                return Err((
+                    i + 1,
+                    "a list property needs `list COUNT_TYPE ITEM_TYPE NAME`".into(),
+                ));
+            }
+            ["property", t, _name, ..] if !known(t) => {
+                return Err((
+                    i + 1,
+                    format!(
+                        "unknown property type `{t}` (expected one of {})",
+                        expected()
+                    ),
+                ));
+            }
+            ["property", ..] if tokens.len() < 3 => {
+                return Err((i + 1, "a property needs a type and a name".into()));
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// Parse PLY bytes; `path` names the file in error messages.
 pub fn parse_ply(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
     let err = |line: usize, reason: String| MeshError::Parse {
@@ -67,6 +121,7 @@ pub fn parse_ply(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
         line,
         reason,
     };
+    check_properties(bytes).map_err(|(line, reason)| err(line, format!("PLY header: {reason}")))?;
     let parser = Parser::<DefaultElement>::new();
     let mut reader = Reader::new(std::io::BufReader::new(bytes));
     let header = parser
