@@ -355,7 +355,7 @@ fn real_labels_and_their_mirror_images_score_zero() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(
-        err.contains("short.labels") && err.contains("pairs for"),
+        err.contains("short.labels:2:") && err.contains("2 points for the 25290 vertices of Y"),
         "{err}"
     );
     std::fs::remove_dir_all(&dir).unwrap();

@@ -177,7 +177,7 @@ fn external_methods_are_scored_and_their_failures_recorded() {
     );
     let short = message("short");
     assert!(
-        short.contains("dense correspondence has 10 pairs for"),
+        short.contains("10 points for the 3842 vertices of Y"),
         "{short}"
     );
     for p in [
