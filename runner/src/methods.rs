@@ -544,4 +544,79 @@ mod tests {
         assert_eq!(s(false, &[]), ["a", "b"]);
         assert_eq!(s(true, &[]).len(), NAMES.len() + 2);
     }
+
+    /// Methods files of arbitrary fields and values: each is read and its
+    /// methods built, or refused with one line naming the file; never a
+    /// panic (a time-out of `nan` or `1e30` once would have been).
+    mod fuzzed {
+        use super::*;
+        use proptest::prelude::*;
+
+        fn value() -> impl Strategy<Value = String> {
+            prop_oneof![
+                Just("\"fm\"".to_string()),
+                Just("\"sm1\"".to_string()),
+                Just("[\"sh\", \"-c\", \"true\"]".to_string()),
+                Just("\"dense\"".to_string()),
+                Just("nan".to_string()),
+                Just("inf".to_string()),
+                Just("-1".to_string()),
+                Just("1e30".to_string()),
+                Just("0".to_string()),
+                Just("{ k = 0 }".to_string()),
+                Just("{ k = -3, unknown = 1 }".to_string()),
+                Just("{ zoomout_steps = 1e9 }".to_string()),
+                "[a-z\"\\[\\]{}=., 0-9]{0,12}",
+            ]
+        }
+
+        fn field() -> impl Strategy<Value = &'static str> {
+            proptest::sample::select(vec![
+                "name",
+                "builtin",
+                "params",
+                "command",
+                "density",
+                "timeout",
+                "map_format",
+                "mesh_format",
+                "bogus",
+            ])
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+            #[test]
+            fn methods_files_are_built_or_refused_in_one_line(
+                entries in proptest::collection::vec(
+                    proptest::collection::vec((field(), value()), 0..6),
+                    0..3,
+                ),
+            ) {
+                let mut text = String::new();
+                for (k, fields) in entries.iter().enumerate() {
+                    text.push_str("[[method]]\n");
+                    text.push_str(&format!("name = \"m{k}\"\n"));
+                    for (f, v) in fields {
+                        text.push_str(&format!("{f} = {v}\n"));
+                    }
+                }
+                let built = parse(&text).and_then(|file| {
+                    let names: Vec<String> = file.names().into_iter().map(String::from).collect();
+                    let catalog = Catalog {
+                        file: Some(file),
+                        pair_timeout: None,
+                        cache: PathBuf::from("/cache"),
+                    };
+                    names.iter().try_for_each(|n| catalog.method(n).map(|_| ()))
+                });
+                if let Err(e) = built {
+                    let line = format!("{e:#}");
+                    prop_assert!(line.starts_with("m.toml"), "{}", line);
+                    prop_assert!(!line.contains('\n'), "{}", line);
+                }
+            }
+        }
+    }
 }

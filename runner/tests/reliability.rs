@@ -87,10 +87,12 @@ fn a_fifo_is_written_through_and_stays_a_fifo() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let text = reader.join().unwrap();
-    assert_eq!(text.lines().count(), 6, "{text}");
+    // Checked before the reader is joined: had the FIFO been replaced, the
+    // reader would wait for a writer for ever.
     let meta = std::fs::symlink_metadata(&fifo).unwrap();
     assert!(meta.file_type().is_fifo(), "the FIFO was replaced");
+    let text = reader.join().unwrap();
+    assert_eq!(text.lines().count(), 6, "{text}");
     assert!(leftovers(&dir).is_empty(), "{:?}", leftovers(&dir));
 }
 
@@ -336,7 +338,7 @@ fn resume_refuses_records_of_other_settings_and_force_runs_them_again() {
     // A pair whose files changed: the dataset's digest names it.
     let labels = data.join("0001.noise.1.labels");
     let mut text = std::fs::read_to_string(&labels).unwrap();
-    text.push_str("\n");
+    text.push('\n');
     std::fs::write(&labels, text).unwrap();
     let err = one_line_failure(&sweep(&data, &out).arg("--resume").output().unwrap());
     assert!(
