@@ -228,8 +228,14 @@ impl<'a> Sweep<'a> {
         let mut left = Vec::with_capacity(self.pairs.len());
         let mut digests = HashMap::with_capacity(self.pairs.len());
         let mut mismatched: Vec<(usize, PairKey, String)> = Vec::new();
+        let mut file_digests: HashMap<std::path::PathBuf, u64> = HashMap::new();
+        let mut of_file = |path: &std::path::Path| {
+            *file_digests
+                .entry(path.to_path_buf())
+                .or_insert_with(|| provenance::file_digest(path))
+        };
         for key in &self.pairs {
-            let data = files_digest(self.data.pair_files(key));
+            let data = provenance::digest_with(self.data.pair_files(key), &mut of_file);
             let mut methods = Vec::new();
             for i in 0..self.methods.len() {
                 if self.skip.as_ref().is_some_and(|s| s(i, key)) {

@@ -47,8 +47,16 @@ pub fn program() -> String {
 /// file that cannot be read counts by its name and the error's kind (the
 /// run then fails on it, and is recorded so).
 pub fn files_digest<'p>(files: impl IntoIterator<Item = &'p Path>) -> String {
+    digest_with(files, &mut |path| file_digest(path))
+}
+
+/// [`files_digest`] with each file's own digest from `of_file` (a cache:
+/// a null's files are read once for all its pairs).
+pub(crate) fn digest_with<'p>(
+    files: impl IntoIterator<Item = &'p Path>,
+    of_file: &mut dyn FnMut(&Path) -> u64,
+) -> String {
     let mut hash = Fnv1a::new();
-    let mut buffer = vec![0u8; 1 << 16];
     for path in files {
         let name = path
             .file_name()
@@ -56,23 +64,31 @@ pub fn files_digest<'p>(files: impl IntoIterator<Item = &'p Path>) -> String {
             .unwrap_or_default();
         hash.write(name.as_bytes());
         hash.write(&[0]);
-        let read = std::fs::File::open(path).and_then(|mut f| {
-            let mut length = 0u64;
-            loop {
-                let n = f.read(&mut buffer)?;
-                if n == 0 {
-                    return Ok(length);
-                }
-                hash.write(&buffer[..n]);
-                length += n as u64;
-            }
-        });
-        match read {
-            Ok(length) => hash.write(&length.to_le_bytes()),
-            Err(e) => hash.write(format!("unreadable: {:?}", e.kind()).as_bytes()),
-        }
+        hash.write(&of_file(path).to_le_bytes());
     }
     format!("{:016x}", hash.finish())
+}
+
+/// One file's digest: its bytes and length, or the kind of error reading it.
+pub(crate) fn file_digest(path: &Path) -> u64 {
+    let mut hash = Fnv1a::new();
+    let mut buffer = vec![0u8; 1 << 16];
+    let read = std::fs::File::open(path).and_then(|mut f| {
+        let mut length = 0u64;
+        loop {
+            let n = f.read(&mut buffer)?;
+            if n == 0 {
+                return Ok(length);
+            }
+            hash.write(&buffer[..n]);
+            length += n as u64;
+        }
+    });
+    match read {
+        Ok(length) => hash.write(&length.to_le_bytes()),
+        Err(e) => hash.write(format!("unreadable: {:?}", e.kind()).as_bytes()),
+    }
+    hash.finish()
 }
 
 #[cfg(test)]

@@ -203,7 +203,14 @@ impl Output {
         let mut tmp_name = self.target.file_name().unwrap_or_default().to_os_string();
         tmp_name.push(format!(".tmp{}", std::process::id()));
         let tmp = self.target.with_file_name(tmp_name);
+        // The replacement keeps the permissions of the file it replaces.
+        let permissions = std::fs::metadata(&self.target)
+            .ok()
+            .map(|m| m.permissions());
         let written = std::fs::File::create(&tmp).and_then(|file| {
+            if let Some(p) = permissions {
+                file.set_permissions(p)?;
+            }
             let mut w = BufWriter::new(Sink::File(file));
             body(&mut w)?;
             w.flush()?;
@@ -265,6 +272,18 @@ mod tests {
         write_text(&file, "new").unwrap();
         assert_eq!(std::fs::read_to_string(&file).unwrap(), "new");
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn a_replaced_file_keeps_its_permissions() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = scratch("permissions");
+        let file = dir.join("secret.txt");
+        write_text(&file, "old").unwrap();
+        std::fs::set_permissions(&file, std::fs::Permissions::from_mode(0o600)).unwrap();
+        write_text(&file, "new").unwrap();
+        let mode = std::fs::metadata(&file).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o600);
     }
 
     #[test]
