@@ -294,8 +294,30 @@ fn failure(e: &anyhow::Error) -> ExitCode {
     ExitCode::from(2)
 }
 
+/// The command line, or the exit code of a run that ends here: help and
+/// version printed (their write errors handled as every output's), a usage
+/// error printed as clap formats it.
+fn parse_command_line() -> Result<Cli, ExitCode> {
+    use clap::error::ErrorKind;
+    match Cli::try_parse() {
+        Ok(cli) => Ok(cli),
+        Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {
+            let text = e.render().to_string();
+            let printed = console::print_line(text.trim_end()).map_err(anyhow::Error::from);
+            Err(printed.map_or_else(|e| failure(&e), |()| ExitCode::SUCCESS))
+        }
+        Err(e) => {
+            let _ = e.print();
+            Err(ExitCode::from(2))
+        }
+    }
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match parse_command_line() {
+        Ok(cli) => cli,
+        Err(code) => return code,
+    };
     let Some(command) = &cli.command else {
         return match sweep::run(&cli.sweep) {
             Ok(code) => ExitCode::from(code),

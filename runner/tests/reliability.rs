@@ -178,6 +178,7 @@ fn with_closed_stdout(cmd: &mut Command) -> Output {
 fn a_closed_pipe_ends_quietly_and_a_full_disk_is_one_line() {
     let mesh = fixture("octahedron.off");
     let commands: Vec<Vec<String>> = vec![
+        vec!["--version".into()],
         vec!["mesh-info".into(), mesh.display().to_string()],
         vec![
             "spectrum".into(),
