@@ -16,6 +16,7 @@ mod console;
 mod evaluate;
 mod generate;
 mod methods;
+mod methods_file;
 mod report;
 mod sweep;
 

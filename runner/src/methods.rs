@@ -3,8 +3,9 @@
 //! external programs.
 
 use crate::console::note;
-use anyhow::{Context, Result, anyhow, bail};
-use benchmark::external::{ExternalMatcher, ExternalSpec};
+use crate::methods_file::{FileMethod, MethodsFile};
+use anyhow::{Result, anyhow, bail};
+use benchmark::external::ExternalMatcher;
 use benchmark::sweep::Method;
 use mesh_core::Matcher;
 use serde::de::DeserializeOwned;
@@ -52,7 +53,7 @@ impl Matcher for Failing {
     }
 }
 
-fn unknown(name: &str) -> anyhow::Error {
+pub(crate) fn unknown(name: &str) -> anyhow::Error {
     anyhow!(
         "unknown method `{name}` (expected one of {}; diagnostic: {})",
         NAMES.join(", "),
@@ -108,136 +109,6 @@ fn with_params(name: &str, params: &toml::Table) -> Result<Box<dyn Matcher>> {
         }
         _ => return Err(unknown(name)),
     })
-}
-
-/// One `[[method]]` of a methods file.
-#[derive(Debug)]
-enum FileMethod {
-    /// A built-in method with other parameters.
-    Variant {
-        builtin: String,
-        params: toml::Table,
-    },
-    /// A program.
-    External(ExternalSpec),
-}
-
-/// A methods file: `[[method]]` tables, each either a variant (`name`,
-/// `builtin`, `params`) or an external program (`name`, `command`, `density`
-/// and the optional fields of [`ExternalSpec`]).
-#[derive(Debug)]
-pub struct MethodsFile {
-    path: PathBuf,
-    methods: Vec<(String, FileMethod)>,
-}
-
-/// Whether `name` can name records and a directory.
-fn valid_name(name: &str) -> bool {
-    !name.is_empty()
-        && name.len() <= 64
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
-        && !name.starts_with('.')
-}
-
-impl MethodsFile {
-    /// Read and check `path`: names unique, new and usable as file names,
-    /// every field known. Parameters are checked when the methods are built.
-    pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).with_context(|| path.display().to_string())?;
-        Self::parse(path, &text)
-    }
-
-    fn parse(path: &Path, text: &str) -> Result<Self> {
-        let file = path.display();
-        let doc: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-            let line = e
-                .span()
-                .map(|s| 1 + text[..s.start.min(text.len())].matches('\n').count());
-            anyhow!(
-                "{file}:{}: {}",
-                line.map_or("?".into(), |l| l.to_string()),
-                e.message().trim()
-            )
-        })?;
-        if let Some(key) = doc.keys().find(|k| *k != "method") {
-            bail!("{file}: unknown key `{key}` (expected `[[method]]` tables)");
-        }
-        let entries = match doc.get("method") {
-            None => bail!("{file}: no `[[method]]` table"),
-            Some(toml::Value::Array(a)) => a.clone(),
-            Some(_) => bail!("{file}: `method` must be an array of tables (`[[method]]`)"),
-        };
-        let mut methods: Vec<(String, FileMethod)> = Vec::new();
-        for (k, entry) in entries.into_iter().enumerate() {
-            let toml::Value::Table(mut t) = entry else {
-                bail!("{file}: method {}: not a table", k + 1);
-            };
-            let name = match t.remove("name") {
-                Some(toml::Value::String(s)) => s,
-                Some(_) => bail!("{file}: method {}: `name` must be a string", k + 1),
-                None => bail!("{file}: method {}: no `name`", k + 1),
-            };
-            let at = format!("{file}: method `{name}`");
-            if !valid_name(&name) {
-                bail!("{at}: a name is letters, digits, `-`, `_` and `.`");
-            }
-            if NAMES.contains(&name.as_str()) || DIAGNOSTIC.contains(&name.as_str()) {
-                bail!("{at}: the name of a built-in method");
-            }
-            if methods.iter().any(|(n, _)| *n == name) {
-                bail!("{at}: named twice");
-            }
-            let method = match (t.contains_key("builtin"), t.contains_key("command")) {
-                (true, true) => bail!("{at}: give `builtin` or `command`, not both"),
-                (false, false) => {
-                    bail!("{at}: needs `builtin` (a variant) or `command` (a program)")
-                }
-                (true, false) => {
-                    let builtin = match t.remove("builtin") {
-                        Some(toml::Value::String(s)) => s,
-                        _ => bail!("{at}: `builtin` must be a string"),
-                    };
-                    let params = match t.remove("params") {
-                        None => toml::Table::new(),
-                        Some(toml::Value::Table(p)) => p,
-                        Some(_) => bail!("{at}: `params` must be a table"),
-                    };
-                    if let Some(key) = t.keys().next() {
-                        bail!(
-                            "{at}: unknown field `{key}` (a variant has `name`, `builtin`, `params`)"
-                        );
-                    }
-                    if !NAMES.contains(&builtin.as_str()) && !DIAGNOSTIC.contains(&builtin.as_str())
-                    {
-                        bail!("{at}: {}", unknown(&builtin));
-                    }
-                    FileMethod::Variant { builtin, params }
-                }
-                (false, true) => {
-                    let spec: ExternalSpec = toml::Value::Table(t)
-                        .try_into()
-                        .map_err(|e| anyhow!("{at}: {}", e.message().trim()))?;
-                    FileMethod::External(spec)
-                }
-            };
-            methods.push((name, method));
-        }
-        Ok(Self {
-            path: path.to_path_buf(),
-            methods,
-        })
-    }
-
-    /// The names, in file order.
-    pub fn names(&self) -> Vec<&str> {
-        self.methods.iter().map(|(n, _)| n.as_str()).collect()
-    }
-
-    fn get(&self, name: &str) -> Option<&FileMethod> {
-        self.methods.iter().find(|(n, _)| n == name).map(|(_, m)| m)
-    }
 }
 
 /// Where methods are looked up, and how long each may take on a pair.

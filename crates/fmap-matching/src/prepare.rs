@@ -1,0 +1,106 @@
+//! What `fm` computes once per shape: the basis (of the despiked shape when
+//! it has spikes), the farthest-point subsample with its cells, their
+//! adjacency and the dense search's neighbourhoods.
+
+use crate::spectral::Spectral;
+use crate::{FmParams, dense, outliers};
+use faer::Mat;
+use mesh_core::sampling::{Euclidean, farthest_point_sampling};
+use mesh_core::{MatchError, Shape};
+
+/// A shape's spectral data and subsample, computed once.
+#[derive(Debug)]
+pub struct Prepared {
+    /// Basis and mass.
+    pub spectral: Spectral,
+    /// Subsample vertices (Euclidean farthest points from vertex 0).
+    pub sample: Vec<u32>,
+    /// For every vertex, the index of its subsample cell.
+    pub cell: Vec<u32>,
+    /// Vertices of each cell.
+    pub members: Vec<Vec<u32>>,
+    /// Cells sharing an edge with each cell (itself included).
+    pub adjacent: Vec<Vec<u32>>,
+    /// Cells searched around each cell by the dense map: those within
+    /// `search_radius` wavelengths of the `K`-th eigenfunction
+    /// ([`dense::neighbourhoods`]).
+    pub hoods: Vec<Vec<u32>>,
+    /// `S x K` basis rows at the subsample.
+    pub phi_sample: Mat<f64>,
+    /// Spikes moved back for the basis ([`outliers::despiked`]).
+    pub spikes: usize,
+}
+
+impl Prepared {
+    /// The prepared data of `shape` under `p`.
+    pub fn new(shape: &Shape, p: &FmParams) -> Result<Self, MatchError> {
+        let n = shape.mesh().n_vertices();
+        // The basis: `k_max` eigenfunctions, or as many as a small mesh
+        // has (the pair then works at the smaller shape's size).
+        if n < p.k_init + 1 {
+            return Err(MatchError::Failed {
+                reason: format!(
+                    "the mesh has {n} vertices, too few for {} eigenfunctions",
+                    p.k_init
+                ),
+            });
+        }
+        let k_shape = p.k_max.min(n - 1);
+        // Spikes moved back for the basis and the subsample (a shape of
+        // its own, so the shared basis of the mesh stays as it is).
+        let topo = shape.topology()?;
+        let (despiked, spikes) = match outliers::despiked(shape.mesh(), &topo, p.spike_ratio) {
+            Some((positions, moved)) => (
+                Some(Shape::new(
+                    format!("{} (despiked)", shape.name()),
+                    shape.mesh().with_positions(positions)?,
+                )),
+                moved,
+            ),
+            None => (None, 0),
+        };
+        let basis_shape = despiked.as_ref().unwrap_or(shape);
+        let mesh = basis_shape.mesh();
+        let spectral = Spectral::new(basis_shape, k_shape)?;
+        let count = p.subsample.min(n);
+        let s = farthest_point_sampling(&Euclidean::new(mesh.positions()), count, 0)?;
+        let mut members = vec![Vec::new(); count];
+        for (v, &c) in s.nearest.iter().enumerate() {
+            members[c as usize].push(v as u32);
+        }
+        let mut adjacent: Vec<Vec<u32>> = (0..count as u32).map(|c| vec![c]).collect();
+        for e in &topo.edges {
+            let (a, b) = (s.nearest[e[0] as usize], s.nearest[e[1] as usize]);
+            if a != b {
+                adjacent[a as usize].push(b);
+                adjacent[b as usize].push(a);
+            }
+        }
+        for a in &mut adjacent {
+            a.sort_unstable();
+            a.dedup();
+        }
+        // The wavelength 2 pi / sqrt(lambda_K), lambda_K unscaled.
+        let lambda = spectral.values[k_shape - 1] / spectral.area;
+        let wavelength = 2.0 * std::f64::consts::PI / lambda.max(1e-300).sqrt();
+        let centres: Vec<_> = s
+            .samples
+            .iter()
+            .map(|&v| mesh.positions()[v as usize])
+            .collect();
+        let hoods = dense::neighbourhoods(&adjacent, &centres, p.search_radius * wavelength);
+        let phi_sample = Mat::from_fn(count, k_shape, |r, j| {
+            spectral.phi[(s.samples[r] as usize, j)]
+        });
+        Ok(Prepared {
+            spectral,
+            sample: s.samples,
+            cell: s.nearest,
+            members,
+            adjacent,
+            hoods,
+            phi_sample,
+            spikes,
+        })
+    }
+}
