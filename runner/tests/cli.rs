@@ -276,7 +276,7 @@ fn a_creature_and_its_poses_are_drawn_to_png() {
 
 #[test]
 fn real_labels_and_their_mirror_images_score_zero() {
-    let Some(data) = mesh_core::test_data_dir(env!("CARGO_MANIFEST_DIR")) else {
+    let Some(data) = test_kit::data_dir(env!("CARGO_MANIFEST_DIR")) else {
         return;
     };
     let shrec = data.join("shrec10");

@@ -14,7 +14,7 @@ use geodesics::Method;
 use mesh_core::Correspondence;
 
 fn bench(c: &mut Criterion) {
-    let Some(data) = mesh_core::test_data_dir(env!("CARGO_MANIFEST_DIR")) else {
+    let Some(data) = test_kit::data_dir(env!("CARGO_MANIFEST_DIR")) else {
         return;
     };
     let x = mesh_core::io::read_mesh(data.join("tosca/david0.off")).unwrap();

@@ -152,7 +152,7 @@ fn a_null_without_symmetry_or_sym_file_is_an_error() {
 
 #[test]
 fn the_surviving_real_data_reads_as_it_is() {
-    let Some(data) = mesh_core::test_data_dir(env!("CARGO_MANIFEST_DIR")) else {
+    let Some(data) = test_kit::data_dir(env!("CARGO_MANIFEST_DIR")) else {
         return;
     };
     let d = Dataset::open(data.join("shrec10")).unwrap();

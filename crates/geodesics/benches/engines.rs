@@ -11,7 +11,7 @@ use std::time::Duration;
 
 fn meshes() -> Vec<(String, TriMesh)> {
     let mut v = vec![("icosphere-40962".to_string(), shapes::icosphere(6, 100.0))];
-    if let Some(d) = mesh_core::test_data_dir(env!("CARGO_MANIFEST_DIR")) {
+    if let Some(d) = test_kit::data_dir(env!("CARGO_MANIFEST_DIR")) {
         for (name, file) in [
             ("dog0-25290", "shrec10/0002.null.0.off"),
             ("david0-52565", "tosca/david0.off"),

@@ -8,7 +8,7 @@ use geodesics::{Engine, Method, Source};
 use mesh_core::io;
 
 fn data() -> Option<std::path::PathBuf> {
-    mesh_core::test_data_dir(env!("CARGO_MANIFEST_DIR"))
+    test_kit::data_dir(env!("CARGO_MANIFEST_DIR"))
 }
 
 fn read_column(p: &std::path::Path) -> Vec<f64> {

@@ -12,7 +12,7 @@ use gmds::{GmdsMatcher, GmdsParams};
 use mesh_core::{Matcher, Shape};
 
 fn pairs() -> Vec<benchmark::timing::TimingPair> {
-    let data = mesh_core::test_data_dir(env!("CARGO_MANIFEST_DIR"));
+    let data = test_kit::data_dir(env!("CARGO_MANIFEST_DIR"));
     let shrec10 = data.map(|d| d.join("shrec10"));
     benchmark::timing::timing_pairs(shrec10.as_deref(), &[2]).unwrap()
 }

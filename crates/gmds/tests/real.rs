@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 #[test]
 fn real_isometry_pairs_are_matched_within_twenty() {
-    let Some(data) = mesh_core::test_data_dir(env!("CARGO_MANIFEST_DIR")) else {
+    let Some(data) = test_kit::data_dir(env!("CARGO_MANIFEST_DIR")) else {
         return;
     };
     let m = GmdsMatcher::new(GmdsParams::default()).unwrap();

@@ -26,7 +26,7 @@ fn bumpy_torus() -> TriMesh {
 
 fn bench(c: &mut Criterion) {
     let mut meshes = vec![("bumpy-torus-50000", bumpy_torus())];
-    if let Some(d) = mesh_core::test_data_dir(env!("CARGO_MANIFEST_DIR"))
+    if let Some(d) = test_kit::data_dir(env!("CARGO_MANIFEST_DIR"))
         && let Ok(m) = mesh_core::io::read_mesh(d.join("tosca/david0.off"))
     {
         meshes.push(("david0-52565", m));

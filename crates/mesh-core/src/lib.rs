@@ -58,32 +58,3 @@ pub use matcher::{Correspondence, Density, MatchError, Matcher, Shape, ShapeCach
 pub use mesh::TriMesh;
 pub use spectrum::{Eigenbasis, SpectrumParams};
 pub use topology::Topology;
-
-/// Where the reference data of `../shared/data` lives for tests: the directory
-/// named by `SHREC10_DATA`, else `shared/data` beside the workspace root. `None`
-/// (and a message on stderr, for the test log) when it is absent.
-#[doc(hidden)]
-pub fn test_data_dir(manifest_dir: &str) -> Option<std::path::PathBuf> {
-    let dir = match std::env::var_os("SHREC10_DATA") {
-        Some(d) => std::path::PathBuf::from(d),
-        None => {
-            let mut p = std::path::PathBuf::from(manifest_dir);
-            // Walk up to the workspace root (the directory holding Cargo.lock).
-            while !p.join("Cargo.lock").exists() {
-                if !p.pop() {
-                    break;
-                }
-            }
-            p.join("..").join("shared").join("data")
-        }
-    };
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "skipped: reference data not found at {} (set SHREC10_DATA to run this test)",
-            dir.display()
-        );
-        None
-    }
-}

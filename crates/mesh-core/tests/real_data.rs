@@ -5,7 +5,7 @@ use mesh_core::io;
 use mesh_core::symmetry::{Axis, mirror_map};
 
 fn data() -> Option<std::path::PathBuf> {
-    mesh_core::test_data_dir(env!("CARGO_MANIFEST_DIR"))
+    test_kit::data_dir(env!("CARGO_MANIFEST_DIR"))
 }
 
 #[test]

@@ -12,7 +12,7 @@ use std::sync::Arc;
 
 #[test]
 fn real_isometry_pairs_are_matched() {
-    let Some(data) = mesh_core::test_data_dir(env!("CARGO_MANIFEST_DIR")) else {
+    let Some(data) = test_kit::data_dir(env!("CARGO_MANIFEST_DIR")) else {
         return;
     };
     // The defaults (hop distances), and edge lengths for comparison (reported,

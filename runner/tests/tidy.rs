@@ -1,0 +1,148 @@
+//! The house rules, checked on the source tree (as rust-analyzer's tidy
+//! test does): no method crate depends on another, library code does not
+//! print, every crate takes the workspace's lints, no source file passes
+//! 600 lines.
+
+#![allow(clippy::unwrap_used)]
+
+use std::path::{Path, PathBuf};
+
+/// The crates that implement a method: each depends on mesh-core and
+/// geodesics at most, never on another method.
+const METHOD_CRATES: [&str; 4] = ["spectral-matching", "lb-matching", "gmds", "fmap-matching"];
+
+/// The longest a source file may be.
+const MAX_LINES: usize = 600;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// Every `.rs` file under `dir`.
+fn rust_files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return out;
+    };
+    for e in entries.filter_map(|e| e.ok()) {
+        let p = e.path();
+        if p.is_dir() {
+            out.extend(rust_files(&p));
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+    out.sort();
+    out
+}
+
+/// The workspace's member directories: `crates/*` and `runner`.
+fn members() -> Vec<PathBuf> {
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(root().join("crates"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.join("Cargo.toml").is_file())
+        .collect();
+    dirs.push(root().join("runner"));
+    dirs.sort();
+    dirs
+}
+
+/// The names in a manifest's `[dependencies]` table.
+fn dependencies(manifest: &str) -> Vec<String> {
+    let mut names = Vec::new();
+    let mut inside = false;
+    for line in manifest.lines().map(str::trim) {
+        if line.starts_with('[') {
+            inside = line == "[dependencies]";
+            continue;
+        }
+        if inside && let Some((name, _)) = line.split_once(['=', '.']) {
+            let name = name.trim();
+            if !name.is_empty() && !name.starts_with('#') {
+                names.push(name.to_string());
+            }
+        }
+    }
+    names
+}
+
+#[test]
+fn no_method_crate_depends_on_another() {
+    for method in METHOD_CRATES {
+        let manifest =
+            std::fs::read_to_string(root().join("crates").join(method).join("Cargo.toml")).unwrap();
+        let deps = dependencies(&manifest);
+        assert!(
+            deps.contains(&"mesh-core".to_string()),
+            "{method}: {deps:?}"
+        );
+        for other in METHOD_CRATES.iter().filter(|o| **o != method) {
+            assert!(
+                !deps.iter().any(|d| d == other),
+                "{method} depends on {other}"
+            );
+        }
+    }
+}
+
+#[test]
+fn every_crate_takes_the_workspace_lints() {
+    for dir in members() {
+        let manifest = std::fs::read_to_string(dir.join("Cargo.toml")).unwrap();
+        let lints = manifest
+            .split("[lints]")
+            .nth(1)
+            .is_some_and(|rest| rest.trim_start().starts_with("workspace = true"));
+        assert!(lints, "{}: no `[lints] workspace = true`", dir.display());
+    }
+}
+
+#[test]
+fn library_code_does_not_print() {
+    let printing = ["println!", "print!(", "eprintln!", "eprint!(", "dbg!("];
+    let mut found = Vec::new();
+    for dir in members().into_iter().filter(|d| !d.ends_with("runner")) {
+        for file in rust_files(&dir.join("src")) {
+            if file.components().any(|c| c.as_os_str() == "bin") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&file).unwrap();
+            // Unit tests at the end of a file may print.
+            let code = text.split("#[cfg(test)]").next().unwrap_or("");
+            for (i, line) in code.lines().enumerate() {
+                let line = line.trim_start();
+                if line.starts_with("//") {
+                    continue;
+                }
+                if printing.iter().any(|p| line.contains(p)) {
+                    found.push(format!("{}:{}: {line}", file.display(), i + 1));
+                }
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "library code prints:\n{}",
+        found.join("\n")
+    );
+}
+
+#[test]
+fn no_source_file_passes_600_lines() {
+    let mut long = Vec::new();
+    for dir in members() {
+        for file in rust_files(&dir) {
+            let lines = std::fs::read_to_string(&file).unwrap().lines().count();
+            if lines > MAX_LINES {
+                long.push(format!("{}: {lines} lines", file.display()));
+            }
+        }
+    }
+    assert!(
+        long.is_empty(),
+        "files over {MAX_LINES} lines:\n{}",
+        long.join("\n")
+    );
+}
