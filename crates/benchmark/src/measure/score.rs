@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 pub enum EvalSamples {
     /// A farthest-point sample of this many vertices (all if `Y` has fewer).
     Count(usize),
-    /// Every vertex (exactly, with [`Evaluator::score_pair`]; the default).
+    /// Every vertex (exactly, with [`Evaluator::score_pair`](super::Evaluator::score_pair); the default).
     #[default]
     All,
 }
@@ -55,7 +55,7 @@ pub struct Score {
     pub d: f64,
     /// `D / sqrt(area of X)`.
     pub d_normalized: f64,
-    /// `D` over the geodesic diameter of `X` ([`Evaluator::diameter`]).
+    /// `D` over the geodesic diameter of `X` ([`Evaluator::diameter`](super::Evaluator::diameter)).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub d_diameter: Option<f64>,
     /// Mean distance to the ground truth.
