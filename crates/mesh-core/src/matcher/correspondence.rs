@@ -1,0 +1,227 @@
+//! What a method returns: points on a surface, dense or sparse
+//! correspondences between `Y` and `X`, and their checks.
+
+use super::MatchError;
+use crate::geometry::Vec3;
+use crate::ids::{FaceId, VertexId};
+use crate::mesh::TriMesh;
+
+/// A point on a surface: a vertex, or a point inside a face given by barycentric
+/// coordinates (non-negative, summing to 1, in the order of the face's corners).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SurfacePoint {
+    /// A vertex.
+    Vertex(VertexId),
+    /// A point on a face.
+    Face {
+        /// The face.
+        face: FaceId,
+        /// Barycentric coordinates.
+        bary: [f64; 3],
+    },
+}
+
+impl SurfacePoint {
+    /// Check that the point exists on `mesh` (ids in range, barycentric
+    /// coordinates finite, non-negative up to 1e-9 and summing to 1 within 1e-6).
+    pub fn validate(&self, mesh: &TriMesh) -> Result<(), String> {
+        match *self {
+            SurfacePoint::Vertex(v) if v.idx() < mesh.n_vertices() => Ok(()),
+            SurfacePoint::Vertex(v) => Err(format!(
+                "vertex {v} out of range ({} vertices)",
+                mesh.n_vertices()
+            )),
+            SurfacePoint::Face { face, bary } => {
+                if face.idx() >= mesh.n_faces() {
+                    return Err(format!(
+                        "face {face} out of range ({} faces)",
+                        mesh.n_faces()
+                    ));
+                }
+                let s: f64 = bary.iter().sum();
+                if bary.iter().any(|b| !b.is_finite() || *b < -1e-9) || (s - 1.0).abs() > 1e-6 {
+                    return Err(format!(
+                        "invalid barycentric coordinates {bary:?} on face {face}"
+                    ));
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// Position in space.
+    pub fn position(&self, mesh: &TriMesh) -> Vec3 {
+        match *self {
+            SurfacePoint::Vertex(v) => mesh.position(v),
+            SurfacePoint::Face { face, bary } => {
+                let c = mesh.face_corners(face.idx());
+                let mut p = [0.0; 3];
+                for k in 0..3 {
+                    for d in 0..3 {
+                        p[d] += bary[k] * c[k][d];
+                    }
+                }
+                p
+            }
+        }
+    }
+
+    /// The vertex itself, or the corner of the face with the largest weight.
+    pub fn nearest_vertex(&self, mesh: &TriMesh) -> VertexId {
+        match *self {
+            SurfacePoint::Vertex(v) => v,
+            SurfacePoint::Face { face, bary } => {
+                let k = (0..3)
+                    .max_by(|&a, &b| bary[a].total_cmp(&bary[b]))
+                    .unwrap_or(0);
+                mesh.face(face)[k]
+            }
+        }
+    }
+}
+
+/// Whether a method returns a match for every vertex of `Y` or for a few points.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Density {
+    /// One pair per vertex of `Y`, in vertex order.
+    Dense,
+    /// A few pairs (LB: about 10, GMDS: about 50).
+    Sparse,
+}
+
+/// A correspondence between a transformed shape `Y` and its null `X`: pairs
+/// `(y_k, x_k)`, plus diagnostics (name, value) the method wants reported.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Correspondence {
+    /// `(point on Y, point on X)`.
+    pub pairs: Vec<(SurfacePoint, SurfacePoint)>,
+    /// Dense or sparse.
+    pub density: Density,
+    /// Method diagnostics, such as iterations or final energy.
+    pub diagnostics: Vec<(String, f64)>,
+    /// Seconds the method reports for itself (an external program: its
+    /// process's wall time), recorded instead of the caller's clock.
+    pub reported_seconds: Option<f64>,
+}
+
+impl Correspondence {
+    /// A dense vertex-to-vertex map: `map[y]` is the vertex of `X` matched to
+    /// vertex `y` of `Y`.
+    pub fn dense(map: &[u32]) -> Self {
+        Self {
+            pairs: map
+                .iter()
+                .enumerate()
+                .map(|(y, &x)| {
+                    (
+                        SurfacePoint::Vertex(VertexId(y as u32)),
+                        SurfacePoint::Vertex(VertexId(x)),
+                    )
+                })
+                .collect(),
+            density: Density::Dense,
+            diagnostics: Vec::new(),
+            reported_seconds: None,
+        }
+    }
+
+    /// A sparse set of pairs.
+    pub fn sparse(pairs: Vec<(SurfacePoint, SurfacePoint)>) -> Self {
+        Self {
+            pairs,
+            density: Density::Sparse,
+            diagnostics: Vec::new(),
+            reported_seconds: None,
+        }
+    }
+
+    /// Add a diagnostic value.
+    pub fn with_diagnostic(mut self, name: &str, value: f64) -> Self {
+        self.diagnostics.push((name.to_string(), value));
+        self
+    }
+
+    /// Check every point against its mesh, and that a dense correspondence has one
+    /// pair per vertex of `Y`, in order.
+    pub fn validate(&self, y: &TriMesh, x: &TriMesh) -> Result<(), MatchError> {
+        if self.pairs.is_empty() {
+            return Err(MatchError::InvalidOutput {
+                reason: "no pairs".into(),
+            });
+        }
+        if self.density == Density::Dense {
+            if self.pairs.len() != y.n_vertices() {
+                return Err(MatchError::InvalidOutput {
+                    reason: format!(
+                        "dense correspondence has {} pairs for {} vertices",
+                        self.pairs.len(),
+                        y.n_vertices()
+                    ),
+                });
+            }
+            for (i, (p, _)) in self.pairs.iter().enumerate() {
+                if *p != SurfacePoint::Vertex(VertexId(i as u32)) {
+                    return Err(MatchError::InvalidOutput {
+                        reason: format!("dense pair {i} does not start at vertex {i} of Y"),
+                    });
+                }
+            }
+        }
+        for (k, (p, q)) in self.pairs.iter().enumerate() {
+            p.validate(y).map_err(|r| MatchError::InvalidOutput {
+                reason: format!("pair {k}, on Y: {r}"),
+            })?;
+            q.validate(x).map_err(|r| MatchError::InvalidOutput {
+                reason: format!("pair {k}, on X: {r}"),
+            })?;
+        }
+        Ok(())
+    }
+
+    /// The vertex of `X` matched to each vertex of `Y` for a dense map (face points
+    /// rounded to their nearest corner); `None` for a sparse correspondence.
+    pub fn vertex_map(&self, x: &TriMesh) -> Option<Vec<u32>> {
+        (self.density == Density::Dense).then(|| {
+            self.pairs
+                .iter()
+                .map(|(_, q)| q.nearest_vertex(x).0)
+                .collect()
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes;
+
+    #[test]
+    fn correspondence_validation() {
+        let m = shapes::tetrahedron();
+        let c = Correspondence::dense(&[0, 1, 2, 3]);
+        assert!(c.validate(&m, &m).is_ok());
+        assert_eq!(c.vertex_map(&m), Some(vec![0, 1, 2, 3]));
+        assert!(Correspondence::dense(&[0, 1, 2]).validate(&m, &m).is_err());
+        assert!(
+            Correspondence::dense(&[0, 1, 2, 9])
+                .validate(&m, &m)
+                .is_err()
+        );
+        let face = SurfacePoint::Face {
+            face: FaceId(0),
+            bary: [0.2, 0.7, 0.1],
+        };
+        let s = Correspondence::sparse(vec![(SurfacePoint::Vertex(VertexId(0)), face)]);
+        assert!(s.validate(&m, &m).is_ok());
+        assert_eq!(face.nearest_vertex(&m), m.face(FaceId(0))[1]);
+        let bad = SurfacePoint::Face {
+            face: FaceId(0),
+            bary: [0.5, 0.7, f64::NAN],
+        };
+        assert!(
+            Correspondence::sparse(vec![(bad, bad)])
+                .validate(&m, &m)
+                .is_err()
+        );
+    }
+}
