@@ -177,7 +177,34 @@ impl FmParams {
                 ),
             );
         }
+        if self.descriptor_k != 0 && !(self.k_init..=self.k_max).contains(&self.descriptor_k) {
+            return bad(
+                "descriptor_k",
+                format!(
+                    "must be 0 (all) or lie in k_init..=k_max ({}..={}), got {}",
+                    self.k_init, self.k_max, self.descriptor_k
+                ),
+            );
+        }
+        if self.subsample_k_max != 0
+            && !(self.select_size..=self.k_max).contains(&self.subsample_k_max)
+        {
+            return bad(
+                "subsample_k_max",
+                format!(
+                    "must be 0 (k_max) or lie in select_size..=k_max ({}..={}), got {}",
+                    self.select_size, self.k_max, self.subsample_k_max
+                ),
+            );
+        }
+        if self.beam == 0 || self.hypotheses == 0 {
+            return bad(
+                if self.beam == 0 { "beam" } else { "hypotheses" },
+                "must be at least 1".into(),
+            );
+        }
         for (name, w) in [
+            ("w_prior", self.w_prior),
             ("w_lap", self.w_lap),
             ("w_comm", self.w_comm),
             ("w_orient", self.w_orient),
@@ -217,5 +244,69 @@ impl FmParams {
             );
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The name of the field `params` is refused for, if it is.
+    fn refused(params: FmParams) -> Option<&'static str> {
+        match params.validate() {
+            Err(MatchError::Mesh(MeshError::InvalidParameter { name, .. })) => Some(name),
+            Err(other) => panic!("not a parameter error: {other}"),
+            Ok(()) => None,
+        }
+    }
+
+    #[test]
+    fn every_field_with_a_range_is_checked() {
+        let d = FmParams::default();
+        assert_eq!(refused(d), None);
+        let cases: [(FmParams, &str); 7] = [
+            (
+                FmParams {
+                    w_prior: f64::NAN,
+                    ..d
+                },
+                "w_prior",
+            ),
+            (FmParams { w_prior: -1.0, ..d }, "w_prior"),
+            (FmParams { beam: 0, ..d }, "beam"),
+            (FmParams { hypotheses: 0, ..d }, "hypotheses"),
+            (
+                FmParams {
+                    descriptor_k: 1,
+                    ..d
+                },
+                "descriptor_k",
+            ),
+            (
+                FmParams {
+                    descriptor_k: d.k_max + 1,
+                    ..d
+                },
+                "descriptor_k",
+            ),
+            (
+                FmParams {
+                    subsample_k_max: d.select_size - 1,
+                    ..d
+                },
+                "subsample_k_max",
+            ),
+        ];
+        for (params, field) in cases {
+            assert_eq!(refused(params), Some(field));
+        }
+        // The ends of the ranges are accepted.
+        let ends = FmParams {
+            descriptor_k: d.k_max,
+            subsample_k_max: d.select_size,
+            w_prior: 0.0,
+            ..d
+        };
+        assert_eq!(refused(ends), None);
     }
 }
