@@ -1,6 +1,6 @@
 //! Parameters of the functional-map matcher.
 
-use mesh_core::{MatchError, MeshError};
+use mesh_core::MatchError;
 
 /// Parameters, with the defaults used in the benchmark.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
@@ -138,29 +138,26 @@ impl Default for FmParams {
 impl FmParams {
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), MatchError> {
-        let bad = |name: &'static str, reason: String| {
-            Err(MatchError::from(MeshError::InvalidParameter {
-                name,
-                reason,
-            }))
-        };
         if !(2..=40).contains(&self.k_init) {
-            return bad("k_init", format!("must lie in 2..=40, got {}", self.k_init));
+            return MatchError::invalid_parameter(
+                "k_init",
+                format!("must lie in 2..=40, got {}", self.k_init),
+            );
         }
         if !(self.k_init..=300).contains(&self.k_max) {
-            return bad(
+            return MatchError::invalid_parameter(
                 "k_max",
                 format!("must lie in k_init..=300, got {}", self.k_max),
             );
         }
         if self.step == 0 || self.dense_step == 0 {
-            return bad(
+            return MatchError::invalid_parameter(
                 if self.step == 0 { "step" } else { "dense_step" },
                 "must be at least 1".into(),
             );
         }
         if !(self.k_init..=self.k_max).contains(&self.select_size) {
-            return bad(
+            return MatchError::invalid_parameter(
                 "select_size",
                 format!(
                     "must lie in k_init..=k_max ({}..={}), got {}",
@@ -169,7 +166,7 @@ impl FmParams {
             );
         }
         if self.energies < 2 || self.descriptor_step == 0 || self.descriptor_step > self.energies {
-            return bad(
+            return MatchError::invalid_parameter(
                 "energies",
                 format!(
                     "need at least 2 energies and 1 <= descriptor_step <= energies, got {} and {}",
@@ -178,7 +175,7 @@ impl FmParams {
             );
         }
         if self.descriptor_k != 0 && !(self.k_init..=self.k_max).contains(&self.descriptor_k) {
-            return bad(
+            return MatchError::invalid_parameter(
                 "descriptor_k",
                 format!(
                     "must be 0 (all) or lie in k_init..=k_max ({}..={}), got {}",
@@ -189,7 +186,7 @@ impl FmParams {
         if self.subsample_k_max != 0
             && !(self.select_size..=self.k_max).contains(&self.subsample_k_max)
         {
-            return bad(
+            return MatchError::invalid_parameter(
                 "subsample_k_max",
                 format!(
                     "must be 0 (k_max) or lie in select_size..=k_max ({}..={}), got {}",
@@ -198,7 +195,7 @@ impl FmParams {
             );
         }
         if self.beam == 0 || self.hypotheses == 0 {
-            return bad(
+            return MatchError::invalid_parameter(
                 if self.beam == 0 { "beam" } else { "hypotheses" },
                 "must be at least 1".into(),
             );
@@ -213,32 +210,38 @@ impl FmParams {
             ("w_commutativity", self.w_commutativity),
         ] {
             if !(w >= 0.0 && w.is_finite()) {
-                return bad(name, format!("must be finite and >= 0, got {w}"));
+                return MatchError::invalid_parameter(
+                    name,
+                    format!("must be finite and >= 0, got {w}"),
+                );
             }
         }
         if !(self.search_radius > 0.0 && self.search_radius.is_finite()) {
-            return bad(
+            return MatchError::invalid_parameter(
                 "search_radius",
                 format!("must be finite and > 0, got {}", self.search_radius),
             );
         }
         if self.spike_ratio.is_nan() || self.spike_ratio <= 0.0 {
-            return bad(
+            return MatchError::invalid_parameter(
                 "spike_ratio",
                 format!("must be > 0 (infinity: off), got {}", self.spike_ratio),
             );
         }
         if self.precise_rings > 4 {
-            return bad(
+            return MatchError::invalid_parameter(
                 "precise_rings",
                 format!("must lie in 0..=4, got {}", self.precise_rings),
             );
         }
         if self.precise_rounds == 0 {
-            return bad("precise_rounds", "must be at least 1, got 0".to_string());
+            return MatchError::invalid_parameter(
+                "precise_rounds",
+                "must be at least 1, got 0".to_string(),
+            );
         }
         if self.subsample < 10 {
-            return bad(
+            return MatchError::invalid_parameter(
                 "subsample",
                 format!("must be at least 10, got {}", self.subsample),
             );
@@ -254,7 +257,7 @@ mod tests {
     /// The name of the field `params` is refused for, if it is.
     fn refused(params: FmParams) -> Option<&'static str> {
         match params.validate() {
-            Err(MatchError::Mesh(MeshError::InvalidParameter { name, .. })) => Some(name),
+            Err(MatchError::InvalidParameter { name, .. }) => Some(name),
             Err(other) => panic!("not a parameter error: {other}"),
             Ok(()) => None,
         }

@@ -1,6 +1,6 @@
 //! Parameters of GMDS.
 
-use mesh_core::{MatchError, MeshError};
+use mesh_core::MatchError;
 
 /// Parameters, with the defaults used in the benchmark.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
@@ -55,53 +55,47 @@ impl Default for GmdsParams {
 impl GmdsParams {
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), MatchError> {
-        let bad = |name: &'static str, reason: String| {
-            Err(MatchError::from(MeshError::InvalidParameter {
-                name,
-                reason,
-            }))
-        };
         if !(3..=1000).contains(&self.points) {
-            return bad(
+            return MatchError::invalid_parameter(
                 "points",
                 format!("must lie in 3..=1000, got {}", self.points),
             );
         }
         if !(100..=6000).contains(&self.coarse_vertices) {
-            return bad(
+            return MatchError::invalid_parameter(
                 "coarse_vertices",
                 format!("must lie in 100..=6000, got {}", self.coarse_vertices),
             );
         }
         if !(2..=self.points).contains(&self.init_points) || self.init_points > 12 {
-            return bad(
+            return MatchError::invalid_parameter(
                 "init_points",
                 format!("must lie in 2..=min(12, points), got {}", self.init_points),
             );
         }
         if !(2..=200).contains(&self.init_candidates) {
-            return bad(
+            return MatchError::invalid_parameter(
                 "init_candidates",
                 format!("must lie in 2..=200, got {}", self.init_candidates),
             );
         }
         if self.max_nodes == 0 {
-            return bad("max_nodes", "must be at least 1".into());
+            return MatchError::invalid_parameter("max_nodes", "must be at least 1".into());
         }
         if !(self.growth > 1.0 && self.growth.is_finite()) {
-            return bad(
+            return MatchError::invalid_parameter(
                 "growth",
                 format!("must be finite and > 1, got {}", self.growth),
             );
         }
         if self.restarts == 0 {
-            return bad("restarts", "must be at least 1".into());
+            return MatchError::invalid_parameter("restarts", "must be at least 1".into());
         }
         if self.max_sweeps == 0 {
-            return bad("max_sweeps", "must be at least 1".into());
+            return MatchError::invalid_parameter("max_sweeps", "must be at least 1".into());
         }
         if !(self.tolerance >= 0.0 && self.tolerance.is_finite()) {
-            return bad(
+            return MatchError::invalid_parameter(
                 "tolerance",
                 format!("must be finite and >= 0, got {}", self.tolerance),
             );

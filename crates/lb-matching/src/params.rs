@@ -1,6 +1,6 @@
 //! Parameters of LB1 and LB2.
 
-use mesh_core::{MatchError, MeshError};
+use mesh_core::MatchError;
 
 /// Parameters, with the defaults used in the benchmark.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
@@ -60,44 +60,47 @@ impl Default for LbParams {
 impl LbParams {
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), MatchError> {
-        let bad = |name: &'static str, reason: String| {
-            Err(MatchError::from(MeshError::InvalidParameter {
-                name,
-                reason,
-            }))
-        };
         if !(1..=16).contains(&self.k) {
-            return bad("k", format!("must lie in 1..=16, got {}", self.k));
+            return MatchError::invalid_parameter(
+                "k",
+                format!("must lie in 1..=16, got {}", self.k),
+            );
         }
         if !(2..=64).contains(&self.points) {
-            return bad("points", format!("must lie in 2..=64, got {}", self.points));
+            return MatchError::invalid_parameter(
+                "points",
+                format!("must lie in 2..=64, got {}", self.points),
+            );
         }
         if self.pool < 2 {
-            return bad("pool", format!("must be at least 2, got {}", self.pool));
+            return MatchError::invalid_parameter(
+                "pool",
+                format!("must be at least 2, got {}", self.pool),
+            );
         }
         if !(1..=64).contains(&self.candidates) {
-            return bad(
+            return MatchError::invalid_parameter(
                 "candidates",
                 format!("must lie in 1..=64, got {}", self.candidates),
             );
         }
         if !(self.distortion_weight >= 0.0 && self.distortion_weight.is_finite()) {
-            return bad(
+            return MatchError::invalid_parameter(
                 "distortion_weight",
                 format!("must be finite and >= 0, got {}", self.distortion_weight),
             );
         }
         if self.sign_points < 10 {
-            return bad(
+            return MatchError::invalid_parameter(
                 "sign_points",
                 format!("must be at least 10, got {}", self.sign_points),
             );
         }
         if self.beam == 0 {
-            return bad("beam", "must be at least 1".into());
+            return MatchError::invalid_parameter("beam", "must be at least 1".into());
         }
         if self.hypotheses == 0 || self.hypotheses > self.beam {
-            return bad(
+            return MatchError::invalid_parameter(
                 "hypotheses",
                 format!(
                     "must lie in 1..=beam ({}), got {}",
@@ -106,13 +109,13 @@ impl LbParams {
             );
         }
         if !(self.swap_ratio >= 1.0 && self.swap_ratio.is_finite()) {
-            return bad(
+            return MatchError::invalid_parameter(
                 "swap_ratio",
                 format!("must be finite and >= 1, got {}", self.swap_ratio),
             );
         }
         if self.max_nodes == 0 {
-            return bad("max_nodes", "must be at least 1".into());
+            return MatchError::invalid_parameter("max_nodes", "must be at least 1".into());
         }
         Ok(())
     }

@@ -1,6 +1,6 @@
 //! Parameters of SM1 and SM2.
 
-use mesh_core::{MatchError, MeshError};
+use mesh_core::MatchError;
 
 /// The distance between adjacent vertices that the Gaussian edge weights
 /// `w = exp(-d^2 / sigma^2)` are taken of.
@@ -96,32 +96,29 @@ impl Default for SmParams {
 impl SmParams {
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), MatchError> {
-        let bad = |name: &'static str, reason: String| {
-            Err(MatchError::from(MeshError::InvalidParameter {
-                name,
-                reason,
-            }))
-        };
         if !(1..=64).contains(&self.k) {
-            return bad("k", format!("must lie in 1..=64, got {}", self.k));
+            return MatchError::invalid_parameter(
+                "k",
+                format!("must lie in 1..=64, got {}", self.k),
+            );
         }
         if self.bins < 8 {
-            return bad("bins", format!("at least 8, got {}", self.bins));
+            return MatchError::invalid_parameter("bins", format!("at least 8, got {}", self.bins));
         }
         if self.iterations == 0 {
-            return bad("iterations", "at least 1".into());
+            return MatchError::invalid_parameter("iterations", "at least 1".into());
         }
         if self.neighbors == 0 {
-            return bad("neighbors", "at least 1".into());
+            return MatchError::invalid_parameter("neighbors", "at least 1".into());
         }
         if !(0.0..1.0).contains(&self.outliers) {
-            return bad(
+            return MatchError::invalid_parameter(
                 "outliers",
                 format!("must lie in [0, 1), got {}", self.outliers),
             );
         }
         if !(16..=crate::SAMPLE_POINTS).contains(&self.em_points) {
-            return bad(
+            return MatchError::invalid_parameter(
                 "em_points",
                 format!(
                     "must lie in 16..={}, got {}",
@@ -131,7 +128,7 @@ impl SmParams {
             );
         }
         if self.refine_k < self.k || self.refine_k > 64 {
-            return bad(
+            return MatchError::invalid_parameter(
                 "refine_k",
                 format!(
                     "must lie in k..=64 ({}..=64), got {}",
@@ -140,7 +137,7 @@ impl SmParams {
             );
         }
         if self.refine_step == 0 {
-            return bad("refine_step", "at least 1".into());
+            return MatchError::invalid_parameter("refine_step", "at least 1".into());
         }
         Ok(())
     }

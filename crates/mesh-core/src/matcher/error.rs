@@ -47,3 +47,11 @@ pub enum MatchError {
         source: Box<MatchError>,
     },
 }
+
+impl MatchError {
+    /// A method's parameter `name` refused for `reason`: what every
+    /// `params.rs`'s `validate` returns for its first bad field.
+    pub fn invalid_parameter<T>(name: &'static str, reason: String) -> Result<T, MatchError> {
+        Err(MatchError::InvalidParameter { name, reason })
+    }
+}
