@@ -54,12 +54,7 @@ fn a_symlink_is_written_through_and_stays_a_link() {
     std::fs::write(&target, "old\n").unwrap();
     let link = dir.join("link.txt");
     std::os::unix::fs::symlink("distances.txt", &link).unwrap();
-    let out = geodesic_into(&link);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::stdout_of(&geodesic_into(&link));
     let meta = std::fs::symlink_metadata(&link).unwrap();
     assert!(
         meta.file_type().is_symlink(),
@@ -81,12 +76,7 @@ fn a_fifo_is_written_through_and_stays_a_fifo() {
         let fifo = fifo.clone();
         std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
     };
-    let out = geodesic_into(&fifo);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::stdout_of(&geodesic_into(&fifo));
     // Checked before the reader is joined: had the FIFO been replaced, the
     // reader would wait for a writer for ever.
     let meta = std::fs::symlink_metadata(&fifo).unwrap();
@@ -112,12 +102,7 @@ fn a_character_device_is_written_through_and_stays_a_device() {
         eprintln!("mknod not permitted here: writing to /dev/null itself instead");
         PathBuf::from("/dev/null")
     };
-    let out = geodesic_into(&path);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::stdout_of(&geodesic_into(&path));
     let meta = std::fs::symlink_metadata(&path).unwrap();
     assert!(
         meta.file_type().is_char_device(),

@@ -15,16 +15,6 @@ pub struct MapDirectory {
     format: Option<MapFormat>,
 }
 
-/// A map file that is unusable for its pair.
-#[derive(Debug, thiserror::Error)]
-#[error("{}: {reason}", path.display())]
-pub struct UnfitMap {
-    /// The file.
-    pub path: PathBuf,
-    /// Why it does not fit.
-    pub reason: String,
-}
-
 impl MapDirectory {
     /// The maps of method `name` in `dir`, read in `format` (else each
     /// file's header, else by points per line).
@@ -62,7 +52,6 @@ impl Matcher for MapDirectory {
         let map = read_map_file(&path, self.format).map_err(|e| MatchError::Method(Box::new(e)))?;
         map.check(target.mesh(), null.mesh())
             .map_err(|e| MatchError::Method(Box::new(e)))?;
-        let c = map.correspondence;
-        Ok(c)
+        Ok(map.correspondence)
     }
 }

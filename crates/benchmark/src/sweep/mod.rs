@@ -23,7 +23,7 @@ pub use isolate::{
     MAX_PAIR_SECONDS, METHOD_THREAD, Outcome, pair_seconds, quiet_method_panics, run_isolated,
 };
 pub use lock::SweepLock;
-pub use provenance::{Provenance, files_digest, program};
+pub use provenance::{Provenance, program};
 pub use shard::Shard;
 pub use store::{Counts, Merged, Plan, RecordStore};
 
@@ -147,6 +147,15 @@ pub struct Silent;
 
 impl Observer for Silent {}
 
+/// One pair's runs still to make: the methods (indices) and the digest of
+/// the pair's files that their records carry.
+#[derive(Clone, Debug)]
+struct PairRuns {
+    key: PairKey,
+    data: String,
+    methods: Vec<usize>,
+}
+
 /// Which runs to leave out: `skip(method index, pair)`.
 type SkipRule<'a> = Box<dyn Fn(usize, &PairKey) -> bool + Sync + 'a>;
 
@@ -219,14 +228,13 @@ impl<'a> Sweep<'a> {
         }
     }
 
-    /// Each pair with the methods still to run on it, and the digest of its
-    /// files. With `resume`, a run recorded under the same settings is
-    /// left out; one recorded under others is an error (the first is
-    /// named), or with `force` is run again.
-    #[allow(clippy::type_complexity)]
-    fn runs_left(&self) -> Result<(Vec<(PairKey, Vec<usize>)>, HashMap<PairKey, String>)> {
+    /// Each pair with the methods still to run on it and the digest of its
+    /// files (read only for pairs with a run to make or check). With
+    /// `resume`, a run recorded under the same settings is left out; one
+    /// recorded under others is an error (the first is named), or with
+    /// `force` is run again.
+    fn runs_left(&self) -> Result<Vec<PairRuns>> {
         let mut left = Vec::with_capacity(self.pairs.len());
-        let mut digests = HashMap::with_capacity(self.pairs.len());
         let mut mismatched: Vec<(usize, PairKey, String)> = Vec::new();
         let mut file_digests: HashMap<std::path::PathBuf, u64> = HashMap::new();
         let mut of_file = |path: &std::path::Path| {
@@ -235,12 +243,20 @@ impl<'a> Sweep<'a> {
                 .or_insert_with(|| provenance::file_digest(path))
         };
         for key in &self.pairs {
+            let wanted: Vec<usize> = (0..self.methods.len())
+                .filter(|&i| !self.skip.as_ref().is_some_and(|s| s(i, key)))
+                .collect();
+            if wanted.is_empty() {
+                left.push(PairRuns {
+                    key: *key,
+                    data: String::new(),
+                    methods: wanted,
+                });
+                continue;
+            }
             let data = provenance::digest_with(self.data.pair_files(key), &mut of_file);
             let mut methods = Vec::new();
-            for i in 0..self.methods.len() {
-                if self.skip.as_ref().is_some_and(|s| s(i, key)) {
-                    continue;
-                }
+            for i in wanted {
                 let recorded = match self.store {
                     Some(store) if self.settings.resume => {
                         store.read(&self.methods[i].name, &key.stem())
@@ -261,8 +277,11 @@ impl<'a> Sweep<'a> {
                     methods.push(i);
                 }
             }
-            left.push((*key, methods));
-            digests.insert(*key, data);
+            left.push(PairRuns {
+                key: *key,
+                data,
+                methods,
+            });
         }
         if let (Some((i, key, difference)), false) = (mismatched.first(), self.settings.force) {
             return Err(BenchError::ResumeMismatch {
@@ -276,7 +295,7 @@ impl<'a> Sweep<'a> {
                 difference: difference.clone(),
             });
         }
-        Ok((left, digests))
+        Ok(left)
     }
 
     /// Run the sweep; returns the records of the runs it made (not those it
@@ -293,7 +312,7 @@ impl<'a> Sweep<'a> {
             made.lock().unwrap_or_else(|p| p.into_inner()).push(record);
             Ok(())
         };
-        let (left, digests) = self.runs_left()?;
+        let left = self.runs_left()?;
         if let (Some(store), Some(plan)) = (self.store, self.plan) {
             store.write_plan(plan)?;
         }
@@ -302,20 +321,22 @@ impl<'a> Sweep<'a> {
         let mut shapes: Vec<u16> = self.pairs.iter().map(|k| k.shape).collect();
         shapes.dedup();
         for shape in shapes {
-            let todo: Vec<(PairKey, Vec<usize>)> = left
+            let todo: Vec<&PairRuns> = left.iter().filter(|r| r.key.shape == shape).collect();
+            let skipped = todo
                 .iter()
-                .filter(|(k, _)| k.shape == shape)
-                .cloned()
-                .collect();
-            let skipped = todo.iter().map(|(_, l)| self.methods.len() - l.len()).sum();
+                .map(|r| self.methods.len() - r.methods.len())
+                .sum();
             observer.skipped(skipped);
-            if todo.iter().all(|(_, l)| l.is_empty()) {
+            if todo.iter().all(|r| r.methods.is_empty()) {
                 continue;
             }
             observer.preparing(shape);
             // Only the methods with runs left on this null prepare it (a
             // shard's share of the methods, a resumed sweep's rest).
-            let mut needed: Vec<usize> = todo.iter().flat_map(|(_, l)| l.iter().copied()).collect();
+            let mut needed: Vec<usize> = todo
+                .iter()
+                .flat_map(|r| r.methods.iter().copied())
+                .collect();
             needed.sort_unstable();
             needed.dedup();
             let (null, evaluator) = match self.prepare_null(shape, &needed) {
@@ -324,20 +345,15 @@ impl<'a> Sweep<'a> {
                     // Every run of this null fails with the reason; the sweep
                     // goes on.
                     let msg = format!("null shape {shape:04}: {e}");
-                    for (key, left) in &todo {
-                        for &i in left {
-                            let rec = self.record(i, key, Status::Failed, Some(msg.clone()));
-                            emit(self.with_provenance(rec, i, &digests[key]))?;
+                    for runs in &todo {
+                        for &i in &runs.methods {
+                            emit(self.record(i, runs, Status::Failed, Some(msg.clone())))?;
                         }
                     }
                     continue;
                 }
             };
-            let work: Vec<&(PairKey, Vec<usize>)> =
-                todo.iter().filter(|(_, left)| !left.is_empty()).collect();
-            let emit = |i: usize, key: &PairKey, rec: Record| {
-                emit(self.with_provenance(rec, i, &digests[key]))
-            };
+            let work: Vec<&PairRuns> = todo.into_iter().filter(|r| !r.methods.is_empty()).collect();
             self.run_pairs(&work, &null, &evaluator, observer, &emit)?;
         }
         Ok(made.into_inner().unwrap_or_else(|p| p.into_inner()))
@@ -377,11 +393,11 @@ impl<'a> Sweep<'a> {
     /// deadlock). The first error stops the others taking new pairs.
     fn run_pairs(
         &self,
-        work: &[&(PairKey, Vec<usize>)],
+        work: &[&PairRuns],
         null: &Arc<Shape>,
         evaluator: &Evaluator,
         observer: &dyn Observer,
-        emit: &(dyn Fn(usize, &PairKey, Record) -> Result<()> + Sync),
+        emit: &(dyn Fn(Record) -> Result<()> + Sync),
     ) -> Result<()> {
         let next = AtomicUsize::new(0);
         let stop = AtomicBool::new(false);
@@ -391,13 +407,10 @@ impl<'a> Sweep<'a> {
                 .map(|_| {
                     scope.spawn(|| -> Result<()> {
                         while !stop.load(Ordering::Relaxed) {
-                            let Some((key, left)) = work.get(next.fetch_add(1, Ordering::Relaxed))
-                            else {
+                            let Some(runs) = work.get(next.fetch_add(1, Ordering::Relaxed)) else {
                                 break;
                             };
-                            if let Err(e) =
-                                self.run_pair(key, left, null, evaluator, observer, emit)
-                            {
+                            if let Err(e) = self.run_pair(runs, null, evaluator, observer, emit) {
                                 stop.store(true, Ordering::Relaxed);
                                 return Err(e);
                             }
@@ -418,46 +431,37 @@ impl<'a> Sweep<'a> {
         results.into_iter().collect()
     }
 
-    /// A record of method `i` on `key` without a score.
-    fn record(&self, i: usize, key: &PairKey, status: Status, message: Option<String>) -> Record {
+    /// A record of method `i` on the pair of `runs` without a score, with
+    /// the settings it is made under.
+    fn record(&self, i: usize, runs: &PairRuns, status: Status, message: Option<String>) -> Record {
         Record {
             method: self.methods[i].name.clone(),
-            pair: key.stem(),
+            pair: runs.key.stem(),
             status,
             message,
             score: None,
             seconds: 0.0,
             diagnostics: vec![],
-            provenance: None,
+            provenance: Some(self.provenance(i, &runs.data)),
         }
     }
 
-    /// `record` with the settings it was made under.
-    fn with_provenance(&self, mut record: Record, i: usize, data: &str) -> Record {
-        record.provenance = Some(self.provenance(i, data));
-        record
-    }
-
-    /// Run the methods `left` on the pair `key`, score them together (shared
+    /// Run the methods of `runs` on its pair, score them together (shared
     /// fields) and emit their records.
     fn run_pair(
         &self,
-        key: &PairKey,
-        left: &[usize],
+        runs: &PairRuns,
         null: &Arc<Shape>,
         evaluator: &Evaluator,
         observer: &dyn Observer,
-        emit: &(dyn Fn(usize, &PairKey, Record) -> Result<()> + Sync),
+        emit: &(dyn Fn(Record) -> Result<()> + Sync),
     ) -> Result<()> {
+        let key = &runs.key;
         let pair = match self.data.load(key) {
             Ok(p) => p,
             Err(e) => {
-                for &i in left {
-                    emit(
-                        i,
-                        key,
-                        self.record(i, key, Status::Failed, Some(e.to_string())),
-                    )?;
+                for &i in &runs.methods {
+                    emit(self.record(i, runs, Status::Failed, Some(e.to_string())))?;
                 }
                 return Ok(());
             }
@@ -472,7 +476,7 @@ impl<'a> Sweep<'a> {
             Shape::new(key.stem(), pair.mesh.clone()).with_origin(format!("Y = {origin}")),
         );
         let mut outcomes = Vec::new();
-        for &i in left {
+        for &i in &runs.methods {
             let m = &self.methods[i];
             observer.running(&m.name, key);
             let (r, secs) =
@@ -494,7 +498,7 @@ impl<'a> Sweep<'a> {
             Err(e) => (Vec::new().into_iter(), Some(e.to_string())),
         };
         for (i, r, secs) in outcomes {
-            let mut rec = self.record(i, key, Status::Failed, None);
+            let mut rec = self.record(i, runs, Status::Failed, None);
             rec.seconds = secs;
             match r {
                 Ok(c) => match scores.next() {
@@ -522,7 +526,7 @@ impl<'a> Sweep<'a> {
                     rec.message = Some(msg);
                 }
             }
-            emit(i, key, rec)?;
+            emit(rec)?;
         }
         Ok(())
     }

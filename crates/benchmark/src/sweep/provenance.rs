@@ -43,15 +43,9 @@ pub fn program() -> String {
     format!("benchmark {}", env!("CARGO_PKG_VERSION"))
 }
 
-/// The digest of `files` in order: each file's name, length and bytes; a
-/// file that cannot be read counts by its name and the error's kind (the
-/// run then fails on it, and is recorded so).
-pub fn files_digest<'p>(files: impl IntoIterator<Item = &'p Path>) -> String {
-    digest_with(files, &mut |path| file_digest(path))
-}
-
-/// [`files_digest`] with each file's own digest from `of_file` (a cache:
-/// a null's files are read once for all its pairs).
+/// The digest of `files` in order: each file's name and its own digest
+/// from `of_file` ([`file_digest`], or a cache of it: a null's files are
+/// read once for all its pairs).
 pub(crate) fn digest_with<'p>(
     files: impl IntoIterator<Item = &'p Path>,
     of_file: &mut dyn FnMut(&Path) -> u64,
@@ -69,7 +63,8 @@ pub(crate) fn digest_with<'p>(
     format!("{:016x}", hash.finish())
 }
 
-/// One file's digest: its bytes and length, or the kind of error reading it.
+/// One file's digest: its bytes and length, or the kind of error reading it
+/// (the run then fails on the file, and is recorded so).
 pub(crate) fn file_digest(path: &Path) -> u64 {
     let mut hash = Fnv1a::new();
     let mut buffer = vec![0u8; 1 << 16];
@@ -95,6 +90,10 @@ pub(crate) fn file_digest(path: &Path) -> u64 {
 mod tests {
     use super::*;
 
+    fn files_digest(files: [&Path; 2]) -> String {
+        digest_with(files, &mut file_digest)
+    }
+
     #[test]
     fn the_digest_changes_with_a_byte_and_with_the_order_of_files() {
         let dir = std::env::temp_dir().join(format!("provenance-{}", std::process::id()));
@@ -107,7 +106,7 @@ mod tests {
         assert_ne!(first, files_digest([b.as_path(), a.as_path()]));
         std::fs::write(&b, "1\n2\n4\n").unwrap();
         assert_ne!(first, files_digest([a.as_path(), b.as_path()]));
-        let missing = files_digest([dir.join("none.off").as_path()]);
+        let missing = digest_with([dir.join("none.off").as_path()], &mut file_digest);
         assert_eq!(missing.len(), 16);
         std::fs::remove_dir_all(&dir).unwrap();
     }

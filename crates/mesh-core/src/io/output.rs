@@ -91,13 +91,6 @@ impl Write for Sink {
         }
     }
 
-    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
-        match self {
-            Sink::Stdout(s) => s.write_all(buf),
-            Sink::File(f) => f.write_all(buf),
-        }
-    }
-
     fn flush(&mut self) -> std::io::Result<()> {
         match self {
             Sink::Stdout(s) => s.flush(),
@@ -177,21 +170,18 @@ impl Output {
             path: self.given.clone(),
             source,
         };
-        match self.kind {
-            OutputKind::Stdout => {
-                let mut w = BufWriter::new(Sink::Stdout(std::io::stdout()));
-                body(&mut w).and_then(|()| w.flush()).map_err(io_err)
-            }
-            OutputKind::Stream => {
-                let file = std::fs::OpenOptions::new()
+        let sink = match self.kind {
+            OutputKind::File => return self.replace(body).map_err(io_err),
+            OutputKind::Stdout => Sink::Stdout(std::io::stdout()),
+            OutputKind::Stream => Sink::File(
+                std::fs::OpenOptions::new()
                     .write(true)
                     .open(&self.target)
-                    .map_err(io_err)?;
-                let mut w = BufWriter::new(Sink::File(file));
-                body(&mut w).and_then(|()| w.flush()).map_err(io_err)
-            }
-            OutputKind::File => self.replace(body).map_err(io_err),
-        }
+                    .map_err(io_err)?,
+            ),
+        };
+        let mut w = BufWriter::new(sink);
+        body(&mut w).and_then(|()| w.flush()).map_err(io_err)
     }
 
     /// Write a temporary file beside the target, then rename it onto the
