@@ -22,8 +22,8 @@ mod sweep;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use mesh_core::laplacian::{LaplacianKind, laplacian};
-use mesh_core::spectrum::{SpectrumParams, eigenbasis};
+use mesh_core::spectral::laplacian::{LaplacianKind, laplacian};
+use mesh_core::spectral::spectrum::{SpectrumParams, eigenbasis};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;

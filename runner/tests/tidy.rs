@@ -1,7 +1,8 @@
 //! The house rules, checked on the source tree (as rust-analyzer's tidy
-//! test does): no method crate depends on another, library code does not
-//! print, every crate takes the workspace's lints, no source file passes
-//! 600 lines.
+//! test does): no method crate depends on another and the shared crates on
+//! none, mesh-core's modules import each other without a circle, library
+//! code does not print, every crate takes the workspace's lints, no source
+//! file passes 600 lines.
 
 #![allow(clippy::unwrap_used)]
 
@@ -10,6 +11,9 @@ use std::path::{Path, PathBuf};
 /// The crates that implement a method: each depends on mesh-core and
 /// geodesics at most, never on another method.
 const METHOD_CRATES: [&str; 4] = ["spectral-matching", "lb-matching", "gmds", "fmap-matching"];
+
+/// The crates every method may build on: they depend on no method.
+const SHARED_CRATES: [&str; 3] = ["mesh-core", "geodesics", "match-kit"];
 
 /// The longest a source file may be.
 const MAX_LINES: usize = 600;
@@ -83,6 +87,120 @@ fn no_method_crate_depends_on_another() {
                 !deps.iter().any(|d| d == other),
                 "{method} depends on {other}"
             );
+        }
+    }
+}
+
+#[test]
+fn shared_crates_depend_on_no_method() {
+    for shared in SHARED_CRATES {
+        let manifest =
+            std::fs::read_to_string(root().join("crates").join(shared).join("Cargo.toml")).unwrap();
+        let deps = dependencies(&manifest);
+        for method in METHOD_CRATES {
+            assert!(
+                !deps.iter().any(|d| d == method),
+                "{shared} depends on {method}"
+            );
+        }
+    }
+}
+
+/// The code of a file before its unit tests (which may import anything).
+fn code_of(file: &Path) -> String {
+    let text = std::fs::read_to_string(file).unwrap();
+    text.split("#[cfg(test)]").next().unwrap_or("").to_string()
+}
+
+/// The first path segments named after `crate::` in `code`: `crate::a::b`
+/// gives `a`, `crate::{a, b::c}` gives `a` and `b`.
+fn crate_paths(code: &str) -> Vec<String> {
+    let ident = |s: &str| -> String {
+        s.trim_start()
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect()
+    };
+    let mut out = Vec::new();
+    for (i, _) in code.match_indices("crate::") {
+        let rest = &code[i + "crate::".len()..];
+        if let Some(group) = rest.strip_prefix('{') {
+            let group = &group[..group.find('}').unwrap_or(group.len())];
+            out.extend(group.split(',').map(ident).filter(|s| !s.is_empty()));
+        } else {
+            out.push(ident(rest));
+        }
+    }
+    out
+}
+
+#[test]
+fn mesh_core_modules_import_each_other_without_a_circle() {
+    let src = root().join("crates/mesh-core/src");
+    let lib = std::fs::read_to_string(src.join("lib.rs")).unwrap();
+    let modules: Vec<String> = lib
+        .lines()
+        .filter_map(|l| l.strip_prefix("pub mod "))
+        .map(|m| m.trim_end_matches(';').to_string())
+        .collect();
+    // A name re-exported at the root belongs to the module it comes from.
+    let mut owner = std::collections::HashMap::new();
+    for line in lib.lines().filter_map(|l| l.strip_prefix("pub use ")) {
+        let Some((module, names)) = line.split_once("::") else {
+            continue;
+        };
+        for name in names.trim_end_matches(';').split([',', '{', '}', ' ']) {
+            if !name.is_empty() {
+                owner.insert(name.to_string(), module.to_string());
+            }
+        }
+    }
+    let mut imports: std::collections::BTreeMap<&str, std::collections::BTreeSet<String>> =
+        Default::default();
+    for module in &modules {
+        let dir = src.join(module);
+        let files = if dir.is_dir() {
+            rust_files(&dir)
+        } else {
+            vec![src.join(format!("{module}.rs"))]
+        };
+        let entry = imports.entry(module).or_default();
+        for file in files {
+            for name in crate_paths(&code_of(&file)) {
+                let target = owner.get(&name).cloned().unwrap_or(name);
+                if modules.contains(&target) && &target != module {
+                    entry.insert(target);
+                }
+            }
+        }
+    }
+    // Depth-first search for a back edge; the path to it is the circle.
+    fn visit<'a>(
+        m: &'a str,
+        imports: &'a std::collections::BTreeMap<&str, std::collections::BTreeSet<String>>,
+        path: &mut Vec<&'a str>,
+        done: &mut std::collections::BTreeSet<&'a str>,
+    ) -> Option<String> {
+        if let Some(at) = path.iter().position(|p| *p == m) {
+            return Some(format!("{} -> {m}", path[at..].join(" -> ")));
+        }
+        if !done.insert(m) {
+            return None;
+        }
+        path.push(m);
+        for next in imports.get(m).into_iter().flatten() {
+            if let Some(circle) = visit(next, imports, path, done) {
+                return Some(circle);
+            }
+        }
+        path.pop();
+        None
+    }
+    assert!(imports.len() > 10, "modules found: {:?}", imports.keys());
+    let mut done = Default::default();
+    for m in imports.keys() {
+        if let Some(circle) = visit(m, &imports, &mut Vec::new(), &mut done) {
+            panic!("mesh-core modules import each other: {circle}\n{imports:#?}");
         }
     }
 }

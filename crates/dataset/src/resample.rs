@@ -3,14 +3,14 @@
 //!
 //! 1. Decimate by edge collapse, shortest edge first, lengths jittered by up
 //!    to 10% with the seed so that each seed gives its own triangulation, and
-//!    relax tangentially on the null surface ([`mesh_core::decimate`]).
+//!    relax tangentially on the null surface ([`mesh_core::remesh::decimate`]).
 //! 2. Ground truth: each new vertex's nearest null vertex.
 
 use crate::edit::{Derived, check_manifold};
 use crate::error::{DatasetError, Result};
 use crate::null::NullShape;
 use crate::params::{self, at};
-use mesh_core::decimate::decimate;
+use mesh_core::remesh::decimate::decimate;
 use rand::Rng;
 
 /// Rounds of tangential relaxation.

@@ -17,7 +17,7 @@
 //!    kept, each scaled to unit norm.
 //! 3. The left-right ambiguity, by hypotheses: the signs and order of the
 //!    first 10 non-constant eigenfunctions are searched as LB does
-//!    ([`mesh_core::alignment::hypotheses`], global point signatures on 1000
+//!    ([`match_kit::alignment::hypotheses`], global point signatures on 1000
 //!    subsample points, Chamfer-scored beam of 6); the direct and the mirrored
 //!    alignment both come out, and each of the best 4 is a separate start.
 //!    A fifth start has no prior at all (`free_start`): where the signature
@@ -87,7 +87,7 @@ pub use params::FmParams;
 pub use prepare::Prepared;
 
 use faer::Mat;
-use mesh_core::alignment::hypotheses;
+use match_kit::alignment::hypotheses;
 use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape};
 use rayon::prelude::*;
 use spectral::Spectral;

@@ -23,7 +23,7 @@
 //! solved as one block.
 //!
 //! The matrices are those of the mesh's intrinsic Delaunay triangulation
-//! ([`mesh_core::intrinsic`]), whose cotangent weights are all non-negative.
+//! ([`mesh_core::spectral::intrinsic`]), whose cotangent weights are all non-negative.
 //! Gradients and divergences are computed in each intrinsic triangle's own plane,
 //! from its edge lengths. Mean relative error against exact geodesics
 //! (`cargo test -p geodesics --test exact_real -- --nocapture`):
@@ -43,8 +43,8 @@
 //! david0 many small faces sit where the field is longer).
 
 use crate::source::{Source, validated, vertex_weights};
-use mesh_core::cholesky::Cholesky;
-use mesh_core::intrinsic::IntrinsicTriangulation;
+use mesh_core::spectral::cholesky::Cholesky;
+use mesh_core::spectral::intrinsic::IntrinsicTriangulation;
 use mesh_core::{MeshError, Result, Topology, TriMesh};
 
 /// Parameters of the heat method.

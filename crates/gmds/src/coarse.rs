@@ -3,14 +3,14 @@
 //! interpolated from them.
 //!
 //! The decimation is the one the dataset's sampling class uses
-//! ([`mesh_core::decimate`]): shortest edge first, then tangential
+//! ([`mesh_core::remesh::decimate`]): shortest edge first, then tangential
 //! relaxation on X. It is not a quadric-error decimation on purpose: the
 //! points move over the coarse faces and the interpolation error grows with
 //! a face's size, so even triangles serve better than triangles that follow
 //! curvature and leave flat parts coarse.
 
 use geodesics::{Engine, Method};
-use mesh_core::decimate::decimate;
+use mesh_core::remesh::decimate::decimate;
 use mesh_core::sampling::{DistanceField, farthest_point_sampling};
 use mesh_core::{FaceId, MatchError, Topology, TriMesh};
 

@@ -10,14 +10,14 @@
 //!    by `sqrt(area(X') / area(Y))` so that a global scaling of Y costs
 //!    nothing.
 //! 2. Target ([`coarse`]): X decimated to `M` vertices (2000 by default,
-//!    [`mesh_core::decimate`]) with all `M x M` geodesic distances, once per
+//!    [`mesh_core::remesh::decimate`]) with all `M x M` geodesic distances, once per
 //!    null; the distance between two points on faces is interpolated
 //!    bilinearly in their barycentric weights. Memory `O(M^2)`, never the
 //!    full mesh's `N x N`.
 //! 3. Initialization: `n_0` points (10) are assigned to `c` (60)
 //!    farthest-point samples of X' minimizing the stress among them,
 //!    `sum_{i<j} (delta_ij - d_X'(x_i, x_j))^2`, by the branch and bound of
-//!    [`mesh_core::qap`] (exact within its node budget). Two restarts, the
+//!    [`match_kit::qap`] (exact within its node budget). Two restarts, the
 //!    first on points `0..n_0` and the second on points `n_0..2 n_0`, each
 //!    carried through step 4; the lower final stress wins.
 //! 4. Multi-resolution minimization ([`optimize`]): the number of points
@@ -29,7 +29,7 @@
 //!    crossing edges into neighbouring faces, until a sweep gains less than a
 //!    tolerance. The stress never increases.
 //! 5. Output: each `x_i`, a point of X', carried onto X by its closest point
-//!    ([`mesh_core::surface::Projector::locate`]): `N` sparse pairs (vertex of
+//!    ([`mesh_core::remesh::surface::Projector::locate`]): `N` sparse pairs (vertex of
 //!    Y, point on a face of X).
 //!
 //! The stress is invariant under every isometry of X, so a left-right
@@ -47,9 +47,10 @@ pub use params::GmdsParams;
 
 use coarse::{Coarse, Point};
 use geodesics::{Method, shape_engine};
+use match_kit::qap;
+use mesh_core::remesh::surface::Projector;
 use mesh_core::sampling::farthest_point_sampling;
-use mesh_core::surface::Projector;
-use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape, SurfacePoint, VertexId, qap};
+use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape, SurfacePoint, VertexId};
 use std::sync::Arc;
 
 /// Rounds of jumps and local minimization per resolution at most.

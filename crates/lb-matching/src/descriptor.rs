@@ -7,7 +7,7 @@
 //! `phi_i` scales by `1/s` and `lambda_i` by `1/s^2`, so `f` is unchanged.
 //!
 //! Eigenfunctions are defined up to sign and order; the search over both is
-//! [`mesh_core::alignment::hypotheses`].
+//! [`match_kit::alignment::hypotheses`].
 
 use mesh_core::{Eigenbasis, MatchError};
 

@@ -13,7 +13,7 @@
 //! 1. Descriptors ([`descriptor`]): the first `k` eigenfunctions after the
 //!    constant one, each divided by the square root of its eigenvalue
 //!    (Rustamov's global point signature, unchanged under global scaling).
-//! 2. Signs and order ([`mesh_core::alignment::hypotheses`]): a beam search over the
+//! 2. Signs and order ([`match_kit::alignment::hypotheses`]): a beam search over the
 //!    sign of each eigenfunction and swaps of neighbours with close
 //!    eigenvalues, scored by the Chamfer distance between the two shapes'
 //!    descriptor clouds. On a symmetric shape the direct and the mirrored
@@ -22,7 +22,7 @@
 //!    `P` farthest-point samples of X whose geodesic distances are computed
 //!    once per null ([`pool`]). Distances on each shape are divided by its
 //!    geodesic diameter, estimated the same way on both ([`pool::diameter`]).
-//! 4. Assignment ([`mesh_core::qap`]): for each hypothesis, each `y_i` gets `c`
+//! 4. Assignment ([`match_kit::qap`]): for each hypothesis, each `y_i` gets `c`
 //!    candidates from the pool (the most similar descriptors, no two closer
 //!    than the pool's spacing), and the labels `x_i` minimize
 //!
@@ -50,8 +50,8 @@ pub mod refine;
 pub use params::LbParams;
 
 use geodesics::{Method, shape_engine};
-use mesh_core::alignment::{Alignment, hypotheses};
-use mesh_core::qap;
+use match_kit::alignment::{Alignment, hypotheses};
+use match_kit::qap;
 use mesh_core::sampling::farthest_point_sampling;
 use mesh_core::{
     Correspondence, Density, LaplacianKind, MatchError, Matcher, Shape, SurfacePoint, VertexId,

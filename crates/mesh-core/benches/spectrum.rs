@@ -4,8 +4,8 @@
 //! Run: `cargo bench -p mesh-core --bench spectrum`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mesh_core::laplacian::{LaplacianKind, laplacian};
-use mesh_core::spectrum::{SpectrumParams, eigenbasis};
+use mesh_core::spectral::laplacian::{LaplacianKind, laplacian};
+use mesh_core::spectral::spectrum::{SpectrumParams, eigenbasis};
 use mesh_core::{TriMesh, shapes};
 use std::time::Duration;
 

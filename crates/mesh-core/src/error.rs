@@ -1,5 +1,6 @@
 //! The error type of mesh-core.
 
+use std::fmt;
 use std::path::PathBuf;
 
 /// Everything that can go wrong in mesh-core: reading files, validating meshes,
@@ -36,7 +37,7 @@ pub enum MeshError {
         /// The path as given.
         path: PathBuf,
         /// Why it cannot take the output.
-        problem: crate::io::OutputProblem,
+        problem: OutputProblem,
     },
     /// A mesh read from a file failed validation.
     #[error("{path}: {source}")]
@@ -146,6 +147,42 @@ impl MeshError {
                 path: path.into(),
                 source: Box::new(other),
             },
+        }
+    }
+}
+
+/// Why a path cannot take an output.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum OutputProblem {
+    /// The path is a directory.
+    IsDirectory,
+    /// The path is not a directory where one is written (a sweep's records).
+    NotDirectory,
+    /// The directory that would hold the file does not exist.
+    MissingDirectory(PathBuf),
+    /// What would hold the file is not a directory.
+    ParentNotDirectory(PathBuf),
+    /// Symbolic links loop or chain too long.
+    LinkLoop,
+}
+
+impl fmt::Display for OutputProblem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            OutputProblem::IsDirectory => write!(f, "is a directory, expected a file"),
+            OutputProblem::NotDirectory => {
+                write!(
+                    f,
+                    "exists and is not a directory (results go into a directory)"
+                )
+            }
+            OutputProblem::MissingDirectory(dir) => {
+                write!(f, "directory {} does not exist", dir.display())
+            }
+            OutputProblem::ParentNotDirectory(dir) => {
+                write!(f, "{} is not a directory", dir.display())
+            }
+            OutputProblem::LinkLoop => write!(f, "too many levels of symbolic links"),
         }
     }
 }

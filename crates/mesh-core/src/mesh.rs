@@ -3,7 +3,6 @@
 use crate::error::{MeshError, Result};
 use crate::geometry::{self, Vec3};
 use crate::ids::{FaceId, VertexId};
-use crate::topology::Topology;
 
 /// A triangle mesh: `f64` positions and `u32` triangles.
 ///
@@ -246,11 +245,6 @@ impl TriMesh {
         m
     }
 
-    /// Mean length of the mesh's edges, each edge counted once.
-    pub fn mean_edge_length(&self) -> f64 {
-        mean_edge_length(&self.positions, &Topology::new(self).edges)
-    }
-
     /// Faces whose area is below `1e-12` times the squared mean edge length
     /// (numerically zero at any scale).
     pub fn degenerate_faces(&self) -> Vec<FaceId> {
@@ -267,11 +261,6 @@ impl TriMesh {
     /// Axis-aligned bounding box `(min, max)`.
     pub fn bounding_box(&self) -> (Vec3, Vec3) {
         crate::geometry::bounding_box(&self.positions)
-    }
-
-    /// The mesh's topology (edges, adjacency, boundary, components).
-    pub fn topology(&self) -> Topology {
-        Topology::new(self)
     }
 }
 

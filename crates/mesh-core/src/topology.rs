@@ -2,7 +2,7 @@
 //! connected components and manifoldness.
 
 use crate::ids::FaceId;
-use crate::mesh::TriMesh;
+use crate::mesh::{TriMesh, mean_edge_length};
 
 /// Marker for "no face" in [`Topology::face_neighbor`] tables.
 const NONE: u32 = u32::MAX;
@@ -146,6 +146,20 @@ pub struct Topology {
     manifold: ManifoldReport,
     n_referenced: usize,
     n_face_components: usize,
+}
+
+// What a mesh computes from its connectivity is defined here, beside the
+// connectivity, so `mesh.rs` does not import this module.
+impl TriMesh {
+    /// The mesh's topology (edges, adjacency, boundary, components).
+    pub fn topology(&self) -> Topology {
+        Topology::new(self)
+    }
+
+    /// Mean length of the mesh's edges, each edge counted once.
+    pub fn mean_edge_length(&self) -> f64 {
+        mean_edge_length(self.positions(), &Topology::new(self).edges)
+    }
 }
 
 impl Topology {

@@ -1,9 +1,9 @@
 //! The unit sphere's Laplace-Beltrami spectrum: `l (l + 1)` with multiplicity
 //! `2 l + 1`.
 
-use mesh_core::laplacian::{LaplacianKind, laplacian};
 use mesh_core::shapes;
-use mesh_core::spectrum::{Solver, SpectrumParams, eigenbasis};
+use mesh_core::spectral::laplacian::{LaplacianKind, laplacian};
+use mesh_core::spectral::spectrum::{Solver, SpectrumParams, eigenbasis};
 
 #[test]
 fn icosphere_eigenvalues_approach_l_l_plus_1() {

@@ -52,9 +52,9 @@ pub use params::{EdgeDistance, Scaling, SmParams};
 
 use mesh_core::Eigenbasis;
 use mesh_core::knn::NearestNeighbors;
-use mesh_core::laplacian::{gaussian_edge_weights, graph_operator};
 use mesh_core::sampling::{Euclidean, farthest_point_sampling};
-use mesh_core::spectrum::{SpectrumParams, eigenbasis};
+use mesh_core::spectral::laplacian::{gaussian_edge_weights, graph_operator};
+use mesh_core::spectral::spectrum::{SpectrumParams, eigenbasis};
 use mesh_core::{Correspondence, Density, LaplacianKind, MatchError, Matcher, Shape};
 use std::sync::Arc;
 

@@ -9,49 +9,13 @@
 //! file it names, which is then replaced atomically (the link stays); a
 //! directory is refused.
 
+pub use crate::error::OutputProblem;
 use crate::error::{MeshError, Result};
-use std::fmt;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 /// How many symbolic links are followed before giving up (Linux's limit).
 const MAX_LINK_HOPS: usize = 40;
-
-/// Why a path cannot take an output.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum OutputProblem {
-    /// The path is a directory.
-    IsDirectory,
-    /// The path is not a directory where one is written (a sweep's records).
-    NotDirectory,
-    /// The directory that would hold the file does not exist.
-    MissingDirectory(PathBuf),
-    /// What would hold the file is not a directory.
-    ParentNotDirectory(PathBuf),
-    /// Symbolic links loop or chain too long.
-    LinkLoop,
-}
-
-impl fmt::Display for OutputProblem {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            OutputProblem::IsDirectory => write!(f, "is a directory, expected a file"),
-            OutputProblem::NotDirectory => {
-                write!(
-                    f,
-                    "exists and is not a directory (results go into a directory)"
-                )
-            }
-            OutputProblem::MissingDirectory(dir) => {
-                write!(f, "directory {} does not exist", dir.display())
-            }
-            OutputProblem::ParentNotDirectory(dir) => {
-                write!(f, "{} is not a directory", dir.display())
-            }
-            OutputProblem::LinkLoop => write!(f, "too many levels of symbolic links"),
-        }
-    }
-}
 
 /// The kind of thing an output path names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

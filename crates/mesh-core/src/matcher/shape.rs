@@ -2,9 +2,9 @@
 //! [parent module](super) on sharing per-shape work).
 
 use super::MatchError;
-use crate::laplacian::{LaplacianKind, Operator, laplacian};
 use crate::mesh::TriMesh;
-use crate::spectrum::{Eigenbasis, SpectrumParams, eigenbasis};
+use crate::spectral::laplacian::{LaplacianKind, Operator, laplacian};
+use crate::spectral::spectrum::{Eigenbasis, SpectrumParams, eigenbasis};
 use crate::topology::Topology;
 use std::any::Any;
 use std::collections::HashMap;

@@ -136,7 +136,7 @@ fn sub_a_b(mut w: MatMut<'_, f64>, v: MatRef<'_, f64>, h: MatRef<'_, f64>) {
 /// 2.43 s instead of 2.85 s, with the returned vectors orthogonal to 4e-14. The
 /// loss can compound from step to step, and does on exact eigenvalue
 /// multiplicities (the fast mode then fails to converge), so
-/// [`crate::spectrum::eigenbasis`] checks the orthogonality of what it returns
+/// [`crate::spectral::spectrum::eigenbasis`] checks the orthogonality of what it returns
 /// and retries with the strict threshold if the check or the iteration fails.
 pub const FAST_REORTH_RATIO: f64 = 0.05;
 

@@ -18,7 +18,7 @@
 
 use crate::error::Result;
 use crate::geometry::{self, Vec3};
-use crate::surface::Projector;
+use crate::remesh::surface::Projector;
 use crate::{Topology, TriMesh};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;

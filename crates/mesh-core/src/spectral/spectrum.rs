@@ -11,7 +11,7 @@
 //! `L` (one constant vector per connected component, known exactly) is deflated:
 //! `A` is applied between projections onto its orthogonal complement, and the null
 //! vectors are returned with eigenvalue 0. The remaining eigenpairs come from a
-//! thick-restart block Lanczos iteration ([`crate::lanczos`]). faer's
+//! thick-restart block Lanczos iteration ([`crate::spectral::lanczos`]). faer's
 //! `partial_self_adjoint_eigen` is not used: its reorthogonalization loop can fail
 //! to terminate (seen on an icosphere, whose spectrum has high multiplicities),
 //! and it applies the operator one vector at a time. Meshes too small for a Krylov
@@ -31,12 +31,12 @@
 //! Lanczos step, one pair of triangular solves and an orthogonalization against the
 //! `O(k)` Krylov vectors; memory `O(nnz(chol) + n k)`.
 
-use crate::cholesky::Cholesky;
 use crate::error::{MeshError, Result};
-use crate::lanczos::{
+use crate::spectral::cholesky::Cholesky;
+use crate::spectral::lanczos::{
     FAST_REORTH_RATIO, LanczosParams, STRICT_REORTH_RATIO, SymmetricOperator, largest_eigenpairs,
 };
-use crate::laplacian::Operator;
+use crate::spectral::laplacian::Operator;
 use faer::reborrow::ReborrowMut;
 use faer::{Mat, MatMut, MatRef, Side};
 
@@ -462,8 +462,8 @@ fn shift_invert(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::laplacian::{LaplacianKind, laplacian};
     use crate::shapes;
+    use crate::spectral::laplacian::{LaplacianKind, laplacian};
 
     fn check_orthonormal(op: &Operator, b: &Eigenbasis) {
         for i in 0..b.k() {

@@ -12,7 +12,7 @@
 //! the direct and the mirrored alignment (LB solves its assignment for each;
 //! the functional map starts ZoomOut from each).
 
-use crate::knn::NearestNeighbors;
+use mesh_core::knn::NearestNeighbors;
 use rayon::prelude::*;
 
 /// Which column of Y's descriptor, with which sign, gives each dimension of

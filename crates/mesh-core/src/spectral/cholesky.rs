@@ -7,7 +7,7 @@
 //! slower here (5.10 s against 0.91 s in total).
 
 use crate::error::{MeshError, Result};
-use crate::laplacian::SparseMatrix;
+use crate::spectral::sparse::SparseMatrix;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::reborrow::ReborrowMut;
@@ -301,8 +301,8 @@ impl Cholesky {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::laplacian::{LaplacianKind, laplacian};
     use crate::shapes;
+    use crate::spectral::laplacian::{LaplacianKind, laplacian};
 
     #[test]
     fn solves_shifted_laplacian_in_both_variants() {
@@ -321,7 +321,7 @@ mod tests {
         let x: Vec<f64> = (0..op.n()).map(|i| (i as f64 * 0.37).sin()).collect();
         let mut b = vec![0.0; op.n()];
         let mut ax = vec![0.0; op.n()];
-        let shifted = crate::laplacian::Operator {
+        let shifted = crate::spectral::laplacian::Operator {
             stiffness: a.clone(),
             ..op.clone()
         };

@@ -17,8 +17,8 @@
 //! obtuse triangles).
 
 use crate::error::{MeshError, Result};
-use crate::laplacian::{SparseMatrix, assemble_pairs};
 use crate::mesh::TriMesh;
+use crate::spectral::sparse::{SparseMatrix, assemble_pairs};
 use crate::topology::Topology;
 
 const NONE: u32 = u32::MAX;
@@ -225,8 +225,8 @@ impl IntrinsicTriangulation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::laplacian::{LaplacianKind, laplacian};
     use crate::shapes;
+    use crate::spectral::laplacian::{LaplacianKind, laplacian};
 
     #[test]
     fn delaunay_mesh_is_left_alone_and_matches_the_cotan_laplacian() {
@@ -241,7 +241,7 @@ mod tests {
         let mut a = vec![0.0; x.len()];
         let mut b = vec![0.0; x.len()];
         op.apply_stiffness(&x, &mut a);
-        let other = crate::laplacian::Operator {
+        let other = crate::spectral::laplacian::Operator {
             stiffness: l,
             ..op.clone()
         };
