@@ -59,8 +59,9 @@ pub fn run(a: &EvaluateArgs) -> Result<serde_json::Value> {
     let score = e
         .score_pair(&pair.mesh, &pair.labels, &[&c], a.eval_samples)
         .and_then(|mut s| {
-            s.pop()
-                .unwrap_or_else(|| Err(benchmark::BenchError::Invalid("nothing scored".into())))
+            s.pop().unwrap_or(Err(benchmark::BenchError::Empty {
+                what: "no correspondence",
+            }))
         })
         .with_context(|| a.map.display().to_string())?;
     let record = Record {

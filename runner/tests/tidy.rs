@@ -221,7 +221,9 @@ fn every_crate_takes_the_workspace_lints() {
 fn library_code_does_not_print() {
     let printing = ["println!", "print!(", "eprintln!", "eprint!(", "dbg!("];
     let mut found = Vec::new();
-    for dir in members().into_iter().filter(|d| !d.ends_with("runner")) {
+    // The runner prints by design; the test kit is dev-only, for tests.
+    let printing_allowed = |d: &PathBuf| d.ends_with("runner") || d.ends_with("test-kit");
+    for dir in members().into_iter().filter(|d| !printing_allowed(d)) {
         for file in rust_files(&dir.join("src")) {
             if file.components().any(|c| c.as_os_str() == "bin") {
                 continue;

@@ -22,9 +22,68 @@ pub enum BenchError {
         /// What was expected.
         reason: String,
     },
-    /// A correspondence that does not fit its shapes, or other bad input.
-    #[error("{0}")]
-    Invalid(String),
+    /// A correspondence that does not fit its shapes.
+    #[error(transparent)]
+    Correspondence(#[from] mesh_core::MatchError),
+    /// Two inputs of one evaluation disagree in size.
+    #[error("{what}: {have} entries for a shape of {expected} vertices")]
+    SizeMismatch {
+        /// What was given ("labels", "the symmetry map").
+        what: &'static str,
+        /// Its length.
+        have: usize,
+        /// The vertex count it should have.
+        expected: usize,
+    },
+    /// An index beyond the shape it refers to.
+    #[error("{what} {index} out of range ({len} vertices)")]
+    OutOfRange {
+        /// What holds the index ("label", "symmetry map entry").
+        what: &'static str,
+        /// The index.
+        index: u64,
+        /// The number of vertices.
+        len: usize,
+    },
+    /// A matched point has no path to its ground truth.
+    #[error("a matched point is unreachable from its ground truth (the null is disconnected)")]
+    Unreachable,
+    /// Nothing was given to score.
+    #[error("nothing to score: {what}")]
+    Empty {
+        /// What is empty.
+        what: &'static str,
+    },
+    /// A worker thread panicked; the results it held are lost.
+    #[error("a worker thread panicked during {during}")]
+    Panicked {
+        /// What it was doing.
+        during: &'static str,
+    },
+    /// A distance field the evaluation planned for was not computed (a bug).
+    #[error("no distance field from vertex {vertex}")]
+    MissingField {
+        /// The source vertex.
+        vertex: u32,
+    },
+    /// A result could not be written as JSON.
+    #[error("{}: cannot be written as JSON: {source}", path.display())]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: serde_json::Error,
+    },
+    /// A run of the real-pair scoring failed.
+    #[error("{method} on {pair}: {message}")]
+    RunFailed {
+        /// The method.
+        method: String,
+        /// The pair.
+        pair: String,
+        /// What its record says.
+        message: String,
+    },
     /// A shard that is not `I/N` with `1 <= I <= N`.
     #[error("shard `{given}`: {reason}")]
     InvalidShard {

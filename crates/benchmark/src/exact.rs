@@ -122,9 +122,10 @@ pub(crate) fn exact_readings(
     let first = match meter.reading(first_terms, None)? {
         Ok(Outcome::Complete(r)) => r,
         Ok(Outcome::Dismissed { .. }) => {
-            return Err(BenchError::Invalid(
-                "an unbounded reading was dismissed".into(),
-            ));
+            // A reading without a bound to beat is never dismissed.
+            return Err(BenchError::Empty {
+                what: "the first reading was dismissed without a bound",
+            });
         }
         Err(over) => return Ok(Err(over)),
     };
@@ -235,10 +236,7 @@ impl Meter<'_> {
                 for &k in ks {
                     let d = errors[k];
                     if !d.is_finite() {
-                        return Err(BenchError::Invalid(
-                            "a matched point is unreachable from its ground truth (the null is disconnected)"
-                                .into(),
-                        ));
+                        return Err(BenchError::Unreachable);
                     }
                     done += d;
                 }

@@ -124,7 +124,7 @@ impl FieldCache {
                     .get(s)
                     .map(|e| e.row.clone())
                     .or_else(|| have.get(s).cloned())
-                    .ok_or_else(|| BenchError::Invalid(format!("no field from vertex {s}")))
+                    .ok_or(BenchError::MissingField { vertex: *s })
             })
             .collect::<Result<Vec<_>>>()?;
         let excess = (rows.len() + fresh.len()).saturating_sub(self.capacity);
@@ -149,7 +149,9 @@ impl FieldCache {
 }
 
 fn poisoned() -> BenchError {
-    BenchError::Invalid("a worker thread panicked while holding the field cache".into())
+    BenchError::Panicked {
+        during: "a use of the field cache",
+    }
 }
 
 #[cfg(test)]

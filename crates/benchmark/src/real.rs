@@ -74,17 +74,18 @@ pub fn isometry_pairs(
         .run(&Silent)?;
     let mut out = Vec::with_capacity(records.len());
     for r in records {
-        let method: usize = r
-            .method
-            .parse()
-            .map_err(|_| BenchError::Invalid(format!("unexpected method `{}`", r.method)))?;
+        let method: usize = r.method.parse().map_err(|_| BenchError::RunFailed {
+            method: r.method.clone(),
+            pair: r.pair.clone(),
+            message: "a record of a method not in the list".into(),
+        })?;
         let name = methods[method].name();
         let (Status::Ok, Some(score), Some(pair)) = (r.status, r.score.as_ref(), r.key()) else {
-            return Err(BenchError::Invalid(format!(
-                "{name} on {}: {}",
-                r.pair,
-                r.message.as_deref().unwrap_or("no score")
-            )));
+            return Err(BenchError::RunFailed {
+                method: name.to_string(),
+                pair: r.pair.clone(),
+                message: r.message.clone().unwrap_or_else(|| "no score".into()),
+            });
         };
         out.push(RealScore {
             pair,

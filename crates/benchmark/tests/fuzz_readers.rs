@@ -48,9 +48,7 @@ fn map_text() -> impl Strategy<Value = String> {
 }
 
 fn check_error(e: &benchmark::BenchError) {
-    let text = e.to_string();
-    assert!(text.starts_with(PATH), "does not name the file: {text}");
-    assert!(!text.contains('\n'), "more than one line: {text}");
+    test_kit::assert_one_line_naming(e, PATH);
 }
 
 proptest! {

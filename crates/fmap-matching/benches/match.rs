@@ -11,44 +11,22 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use fmap_matching::{FmMatcher, FmParams};
-use mesh_core::{Matcher, Shape};
-
-fn pairs() -> Vec<benchmark::timing::TimingPair> {
-    let data = test_kit::data_dir(env!("CARGO_MANIFEST_DIR"));
-    let shrec10 = data.map(|d| d.join("shrec10"));
-    benchmark::timing::timing_pairs(shrec10.as_deref(), &[2, 3]).unwrap()
-}
 
 fn bench(c: &mut Criterion) {
-    for (name, x, y) in pairs() {
-        let null = Shape::new(name.clone(), x);
-        let mut g = c.benchmark_group(format!("match-{name}"));
-        g.sample_size(10);
-        let grown = FmParams {
-            k_max: 200,
-            descriptor_k: 100,
-            subsample_k_max: 100,
-            dense_step: 10,
-            ..FmParams::default()
-        };
-        for (label, params) in [("fm", FmParams::default()), ("grown-200", grown)] {
-            let m = FmMatcher::new(params).unwrap();
-            g.bench_function(format!("{label}-prepare-null"), |bch| {
-                bch.iter(|| {
-                    let fresh = Shape::new("null", null.mesh().clone());
-                    m.prepare(&fresh).unwrap()
-                })
-            });
-            m.prepare(&null).unwrap();
-            g.bench_function(label, |bch| {
-                bch.iter(|| {
-                    let t = Shape::new("target", y.clone());
-                    m.correspond(&null, &t).unwrap()
-                })
-            });
-        }
-        g.finish();
-    }
+    let grown = FmParams {
+        k_max: 200,
+        descriptor_k: 100,
+        subsample_k_max: 100,
+        dense_step: 10,
+        ..FmParams::default()
+    };
+    let fm = FmMatcher::new(FmParams::default()).unwrap();
+    let grown = FmMatcher::new(grown).unwrap();
+    let matchers = [
+        ("fm", &fm as &dyn mesh_core::Matcher),
+        ("grown-200", &grown as &dyn mesh_core::Matcher),
+    ];
+    test_kit::bench::time_matchers(c, env!("CARGO_MANIFEST_DIR"), &[2, 3], &matchers);
 }
 
 criterion_group!(benches, bench);

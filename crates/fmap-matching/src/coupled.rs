@@ -248,11 +248,12 @@ fn c_step(
 /// The solution of `P X + X Q = R` for symmetric `P` (positive definite)
 /// and `Q` (positive semi-definite).
 pub fn sylvester(p: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>) -> Result<Mat<f64>, MatchError> {
-    let failed = || MatchError::Failed {
-        reason: "the coupled refinement's eigensolver failed".into(),
+    let failed = |e| MatchError::SolverFailed {
+        what: "the coupled refinement's eigenproblem",
+        detail: format!("{e:?}"),
     };
-    let ep = p.self_adjoint_eigen(Side::Lower).map_err(|_| failed())?;
-    let eq = q.self_adjoint_eigen(Side::Lower).map_err(|_| failed())?;
+    let ep = p.self_adjoint_eigen(Side::Lower).map_err(failed)?;
+    let eq = q.self_adjoint_eigen(Side::Lower).map_err(failed)?;
     let (u, v) = (ep.U(), eq.U());
     let (dp, dq) = (ep.S(), eq.S());
     let mut t = u.transpose() * r * v;

@@ -95,14 +95,15 @@ pub fn fit(t: &Terms<'_>) -> Result<Mat<f64>, MatchError> {
     for r in 0..kk {
         n[(r, r)] += 1e-9 * trace.max(1e-300);
     }
-    let llt = n.llt(Side::Lower).map_err(|e| MatchError::Failed {
-        reason: format!("the functional map's normal equations are not definite: {e:?}"),
+    let llt = n.llt(Side::Lower).map_err(|e| MatchError::SolverFailed {
+        what: "the functional map's normal equations",
+        detail: format!("{e:?}"),
     })?;
     llt.solve_in_place(&mut rhs);
     let c = Mat::from_fn(k, k, |i, j| rhs[(j * k + i, 0)]);
     if (0..k).any(|i| (0..k).any(|j| !c[(i, j)].is_finite())) {
-        return Err(MatchError::Failed {
-            reason: "the functional map has non-finite entries".into(),
+        return Err(MatchError::NonFinite {
+            what: "the functional map",
         });
     }
     Ok(c)

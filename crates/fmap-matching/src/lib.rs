@@ -21,8 +21,8 @@
 //!    subsample points, Chamfer-scored beam of 6); the direct and the mirrored
 //!    alignment both come out, and each of the best 4 is a separate start.
 //!    A fifth start has no prior at all (`free_start`): where the signature
-//!    search exchanges head and tail (horse local scale in the SHREC'10
-//!    reconstruction), the descriptors alone still orient the map. Every
+//!    search exchanges head and tail, the descriptors alone still orient the
+//!    map. Every
 //!    start is refined alone, so a map cannot mix the two orientations;
 //!    each is grown to size 40, and the one with the lowest spectral energy
 //!    there goes on to `K` alone.
@@ -32,10 +32,7 @@
 //!    decides it and the descriptors the rest). Commutativity with the
 //!    descriptors' multiplication operators and with their orientation
 //!    operators `h -> <n, grad f x grad h>` (Ren et al. 2018) are implemented
-//!    (`w_comm`, `w_orient`) but off by default: with ZoomOut fixed they were
-//!    not measured again, and before, the WKS-only fit averaged the direct and
-//!    mirrored maps while the orientation term's residual at the ground truth
-//!    was 40-95% in the 20-function basis of the real meshes.
+//!    (`w_comm`, `w_orient`) but off by default (`docs/results.md` says why).
 //! 5. ZoomOut ([`zoomout`]) on 2000-point farthest-point subsamples: each
 //!    point of Y to the point of X whose embedding carried by `C^T` is nearest
 //!    its own, `C` again by least squares at a size grown by 4, up to `K`.
@@ -60,13 +57,9 @@
 //! the map it grew from by how mixed their orientations are
 //! ([`mixed_orientation`], `keep_better_size`).
 //!
-//! Measured on the ten real SHREC'10 isometry pairs (`docs/results.md`):
-//! average 2.79, every pair under 4 (pyFM's reference run, issue 11: 2.23 and
-//! 1.92 on the dog at strengths 1 and 5, 35.4 and 29.7 on the horse). The
-//! nearest-neighbour map of the ground truth's own `C` at `K = 100` averages
-//! 2.07 there (`examples/oracle.rs`): most of what is left is the dense map's
-//! recovery, not the functional map.
-
+//! What the method reaches, against pyFM's reference and the oracle of the
+//! ground truth's own `C` (`examples/oracle.rs`), is in `docs/results.md`.
+//!
 //! Cost per pair: the target's eigenbasis, `O(N K E)` for its descriptors,
 //! `O(k0^6)` for the fit (and per operator, when on), `O(S^2 K)` per ZoomOut step on `S`
 //! subsample points, `O(N c K)` per dense round with `c` candidates per
@@ -84,7 +77,7 @@ pub mod spectral;
 pub mod zoomout;
 
 pub use params::FmParams;
-pub use prepare::Prepared;
+pub use prepare::{Prepared, PreparedKey};
 
 use faer::Mat;
 use match_kit::alignment::hypotheses;
@@ -188,12 +181,9 @@ impl FmMatcher {
 
     /// A shape's prepared data (cached).
     pub fn prepared(&self, shape: &Shape) -> Result<Arc<Prepared>, MatchError> {
-        let p = &self.params;
-        let key = format!(
-            "fmap/{}/{}/{}/{}",
-            p.k_max, p.subsample, p.search_radius, p.spike_ratio
-        );
-        shape.cached(&key, || Prepared::new(shape, p))
+        shape.cached(PreparedKey::of(&self.params), |key| {
+            Prepared::new(shape, key)
+        })
     }
 
     /// The functional map `C` (`k_max x k_max`, coefficients on X to
@@ -312,8 +302,8 @@ impl FmMatcher {
                 best = Some((e, it));
             }
         }
-        let (_, it) = best.ok_or_else(|| MatchError::Failed {
-            reason: "no sign hypothesis".into(),
+        let (_, it) = best.ok_or(MatchError::NoCandidate {
+            what: "sign hypothesis",
         })?;
         let zoom_to = if p.subsample_k_max == 0 {
             k

@@ -6,7 +6,7 @@ use crate::spectral::Spectral;
 use crate::{FmParams, dense, outliers};
 use faer::Mat;
 use mesh_core::sampling::{Euclidean, farthest_point_sampling};
-use mesh_core::{MatchError, Shape};
+use mesh_core::{CacheKey, KeyF64, MatchError, Shape};
 
 /// A shape's spectral data and subsample, computed once.
 #[derive(Debug)]
@@ -31,25 +31,56 @@ pub struct Prepared {
     pub spikes: usize,
 }
 
+/// The parameters [`Prepared`] depends on: its key in the shape's cache.
+#[derive(Clone, Debug, Hash, PartialEq, Eq)]
+pub struct PreparedKey {
+    /// [`FmParams::k_init`].
+    pub k_init: usize,
+    /// [`FmParams::k_max`].
+    pub k_max: usize,
+    /// [`FmParams::subsample`].
+    pub subsample: usize,
+    /// [`FmParams::search_radius`].
+    pub search_radius: KeyF64,
+    /// [`FmParams::spike_ratio`].
+    pub spike_ratio: KeyF64,
+}
+
+impl PreparedKey {
+    /// The fields of `p` the prepared data depends on.
+    pub fn of(p: &FmParams) -> Self {
+        Self {
+            k_init: p.k_init,
+            k_max: p.k_max,
+            subsample: p.subsample,
+            search_radius: KeyF64(p.search_radius),
+            spike_ratio: KeyF64(p.spike_ratio),
+        }
+    }
+}
+
+impl CacheKey for PreparedKey {
+    type Value = Prepared;
+}
+
 impl Prepared {
-    /// The prepared data of `shape` under `p`.
-    pub fn new(shape: &Shape, p: &FmParams) -> Result<Self, MatchError> {
+    /// The prepared data of `shape` under `key`.
+    pub fn new(shape: &Shape, key: &PreparedKey) -> Result<Self, MatchError> {
         let n = shape.mesh().n_vertices();
         // The basis: `k_max` eigenfunctions, or as many as a small mesh
         // has (the pair then works at the smaller shape's size).
-        if n < p.k_init + 1 {
-            return Err(MatchError::Failed {
-                reason: format!(
-                    "the mesh has {n} vertices, too few for {} eigenfunctions",
-                    p.k_init
-                ),
+        if n < key.k_init + 1 {
+            return Err(MatchError::TooSmall {
+                what: "vertices (one more than the initial eigenfunctions)",
+                have: n,
+                need: key.k_init + 1,
             });
         }
-        let k_shape = p.k_max.min(n - 1);
+        let k_shape = key.k_max.min(n - 1);
         // Spikes moved back for the basis and the subsample (a shape of
         // its own, so the shared basis of the mesh stays as it is).
         let topo = shape.topology()?;
-        let (despiked, spikes) = match outliers::despiked(shape.mesh(), &topo, p.spike_ratio) {
+        let (despiked, spikes) = match outliers::despiked(shape.mesh(), &topo, key.spike_ratio.0) {
             Some((positions, moved)) => (
                 Some(Shape::new(
                     format!("{} (despiked)", shape.name()),
@@ -62,7 +93,7 @@ impl Prepared {
         let basis_shape = despiked.as_ref().unwrap_or(shape);
         let mesh = basis_shape.mesh();
         let spectral = Spectral::new(basis_shape, k_shape)?;
-        let count = p.subsample.min(n);
+        let count = key.subsample.min(n);
         let s = farthest_point_sampling(&Euclidean::new(mesh.positions()), count, 0)?;
         let mut members = vec![Vec::new(); count];
         for (v, &c) in s.nearest.iter().enumerate() {
@@ -88,7 +119,7 @@ impl Prepared {
             .iter()
             .map(|&v| mesh.positions()[v as usize])
             .collect();
-        let hoods = dense::neighbourhoods(&adjacent, &centres, p.search_radius * wavelength);
+        let hoods = dense::neighbourhoods(&adjacent, &centres, key.search_radius.0 * wavelength);
         let phi_sample = Mat::from_fn(count, k_shape, |r, j| {
             spectral.phi[(s.samples[r] as usize, j)]
         });

@@ -24,11 +24,9 @@ impl Spectral {
     pub fn new(shape: &Shape, k: usize) -> Result<Self, MatchError> {
         let op = shape.operator(LaplacianKind::Cotan)?;
         if op.null_space.len() != 1 {
-            return Err(MatchError::Failed {
-                reason: format!(
-                    "the mesh has {} connected components; the functional map needs one",
-                    op.null_space.len()
-                ),
+            return Err(MatchError::Components {
+                what: "the mesh",
+                found: op.null_space.len(),
             });
         }
         let basis = shape.eigenbasis(LaplacianKind::Cotan, k)?;

@@ -102,9 +102,12 @@ pub fn c_from(
         gram[(i, i)] += 1e-10 * trace.max(1e-300);
     }
     let mut rhs = xt.transpose() * y;
-    let llt = gram.llt(Side::Lower).map_err(|e| MatchError::Failed {
-        reason: format!("the subsample does not determine the functional map: {e:?}"),
-    })?;
+    let llt = gram
+        .llt(Side::Lower)
+        .map_err(|e| MatchError::SolverFailed {
+            what: "the subsample's least squares for the functional map",
+            detail: format!("{e:?}"),
+        })?;
     llt.solve_in_place(&mut rhs);
     Ok(rhs.transpose().to_owned())
 }

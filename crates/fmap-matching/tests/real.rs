@@ -8,26 +8,23 @@ use benchmark::EvalSamples;
 use fmap_matching::{FmMatcher, FmParams};
 use mesh_core::Matcher;
 use std::sync::Arc;
+use test_kit::contract::{mean_error, real_isometry_scores};
 
 #[test]
 fn real_isometry_pairs_beat_the_pyfm_reference() {
-    let Some(data) = test_kit::data_dir(env!("CARGO_MANIFEST_DIR")) else {
-        return;
-    };
     let fm = FmMatcher::new(FmParams::default()).unwrap();
     let methods: [Arc<dyn Matcher>; 1] = [Arc::new(fm)];
-    let scores = benchmark::real::isometry_pairs(
-        &data.join("shrec10"),
+    let Some(scores) = real_isometry_scores(
+        env!("CARGO_MANIFEST_DIR"),
         &methods,
         EvalSamples::All,
         |_, _| false,
-    )
-    .unwrap();
-    for s in &scores {
-        eprintln!("{} | fm {:.10} ({:.1} s)", s.pair.stem(), s.d, s.seconds);
-    }
-    assert_eq!(scores.len(), 10);
-    let avg = scores.iter().map(|s| s.d).sum::<f64>() / 10.0;
+        |_| String::new(),
+    ) else {
+        return;
+    };
+    let (avg, n) = mean_error(&scores, 0);
+    assert_eq!(n, 10);
     eprintln!("fm average {avg:.2}");
     // The pyFM reference of issue 11 on four of these pairs: 2.23 and 1.92
     // (dog, strengths 1 and 5), 35.4 and 29.7 (horse), averaging 17.3; no

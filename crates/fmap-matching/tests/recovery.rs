@@ -3,23 +3,15 @@
 
 #![allow(clippy::unwrap_used)] // test helpers: a failure is a failed test
 
-use creatures::{Creature, CreatureParams};
+use creatures::Creature;
 use fmap_matching::{FmMatcher, FmParams};
 use mesh_core::{Matcher, Shape, SurfacePoint};
 
 #[test]
 fn a_permuted_copy_is_recovered_exactly() {
     for c in [Creature::Biped, Creature::Quadruped, Creature::LongNeck] {
-        let creatures::PermutedCopy { x, y, order, sym } = creatures::permuted_copy(
-            c,
-            &CreatureParams {
-                vertices: 3000,
-                seed: 5,
-                ..CreatureParams::default()
-            },
-            23,
-        )
-        .unwrap();
+        let creatures::PermutedCopy { x, y, order, sym } =
+            test_kit::contract::permuted_copy(c, creatures::Version::default(), 23);
         let (sx, sy) = (Shape::new("x", x.clone()), Shape::new("y", y));
         // The default, and without the start free of a sign prior.
         for params in [

@@ -81,15 +81,10 @@ impl Dijkstra {
         self.offsets.len() - 1
     }
 
-    /// Distances from the nearest of `sources` to every vertex (infinite where
-    /// unreachable).
-    pub fn distances(&self, sources: &[Source], out: &mut [f64]) -> Result<()> {
-        self.distances_until(sources, out, &[])
-    }
-
-    /// [`Dijkstra::distances`], stopping once every vertex of `targets` (all
-    /// vertices if empty) has its final value; vertices not settled by then are
-    /// set to infinity, so every finite value is final.
+    /// Edge-path distances from the nearest of `sources`, infinite where
+    /// unreachable, stopping once every vertex of `targets` (all vertices if
+    /// empty) is settled; the vertices not settled by then are set to
+    /// infinity, so every finite value is final.
     pub fn distances_until(
         &self,
         sources: &[Source],

@@ -3,7 +3,7 @@
 
 use crate::{Dijkstra, FastMarching, HeatMethod, HeatParams, Source};
 use mesh_core::sampling::DistanceField;
-use mesh_core::{MatchError, Result, Shape, Topology, TriMesh};
+use mesh_core::{CacheKey, MatchError, Result, Shape, Topology, TriMesh};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -89,8 +89,8 @@ impl Engine {
     /// Distances from the nearest of `sources` to every vertex.
     pub fn distances(&self, sources: &[Source], out: &mut [f64]) -> Result<()> {
         match self {
-            Engine::Dijkstra(e) => e.distances(sources, out),
-            Engine::Fmm(e) => e.distances(sources, out),
+            Engine::Dijkstra(e) => e.distances_until(sources, out, &[]),
+            Engine::Fmm(e) => e.distances_until(sources, out, &[]),
             Engine::Heat(e) => e.distances(sources, out),
         }
     }
@@ -177,13 +177,20 @@ impl Engine {
     }
 }
 
-/// The engine `method` of a shape, built once and kept in the shape's cache
-/// under `geodesics/<method>`, so that every method and pair using that shape
-/// shares it.
+/// The cache key of a shape's engine: the method.
+#[derive(Debug, Hash, PartialEq, Eq)]
+struct EngineKey(Method);
+
+impl CacheKey for EngineKey {
+    type Value = Engine;
+}
+
+/// The engine `method` of a shape, built once and kept in the shape's cache,
+/// so that every method and pair using that shape shares it.
 pub fn shape_engine(shape: &Shape, method: Method) -> std::result::Result<Arc<Engine>, MatchError> {
     let topo = shape.topology()?;
-    shape.cached(&format!("geodesics/{}", method.name()), || {
-        Engine::new(method, shape.mesh(), &topo).map_err(MatchError::from)
+    shape.cached(EngineKey(method), |key| {
+        Engine::new(key.0, shape.mesh(), &topo).map_err(MatchError::from)
     })
 }
 

@@ -154,15 +154,10 @@ impl FastMarching {
         self.vf_off.len() - 1
     }
 
-    /// Distances from the nearest of `sources` to every vertex (infinite where
-    /// unreachable).
-    pub fn distances(&self, sources: &[Source], out: &mut [f64]) -> Result<()> {
-        self.distances_until(sources, out, &[])
-    }
-
-    /// [`FastMarching::distances`], stopping once every vertex of `targets` (all
-    /// vertices if empty) is accepted; vertices not accepted by then are set to
-    /// infinity, so every finite value is final.
+    /// Fast-marching distances from the nearest of `sources`, infinite where
+    /// unreachable, until every vertex of `targets` (all vertices if empty)
+    /// is accepted; the others are then set to infinity, so every finite
+    /// value is final.
     pub fn distances_until(
         &self,
         sources: &[Source],

@@ -33,9 +33,9 @@ pub(crate) fn validated(mesh: &TriMesh, sources: &[Source]) -> Result<Vec<Surfac
                 Source::Point(p) => p,
             };
             p.validate(mesh)
-                .map_err(|reason| MeshError::InvalidParameter {
+                .map_err(|problem| MeshError::InvalidParameter {
                     name: "sources",
-                    reason,
+                    reason: problem.to_string(),
                 })?;
             Ok(p)
         })

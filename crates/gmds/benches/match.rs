@@ -9,35 +9,11 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use gmds::{GmdsMatcher, GmdsParams};
-use mesh_core::{Matcher, Shape};
-
-fn pairs() -> Vec<benchmark::timing::TimingPair> {
-    let data = test_kit::data_dir(env!("CARGO_MANIFEST_DIR"));
-    let shrec10 = data.map(|d| d.join("shrec10"));
-    benchmark::timing::timing_pairs(shrec10.as_deref(), &[2]).unwrap()
-}
 
 fn bench(c: &mut Criterion) {
-    for (name, x, y) in pairs() {
-        let null = Shape::new(name.clone(), x);
-        let mut g = c.benchmark_group(format!("match-{name}"));
-        g.sample_size(10);
-        let m = GmdsMatcher::new(GmdsParams::default()).unwrap();
-        g.bench_function(format!("{}-prepare-null", m.name()), |bch| {
-            bch.iter(|| {
-                let fresh = Shape::new("null", null.mesh().clone());
-                m.prepare(&fresh).unwrap()
-            })
-        });
-        m.prepare(&null).unwrap();
-        g.bench_function(m.name(), |bch| {
-            bch.iter(|| {
-                let t = Shape::new("target", y.clone());
-                m.correspond(&null, &t).unwrap()
-            })
-        });
-        g.finish();
-    }
+    let m = GmdsMatcher::new(GmdsParams::default()).unwrap();
+    let matchers = [("gmds", &m as &dyn mesh_core::Matcher)];
+    test_kit::bench::time_matchers(c, env!("CARGO_MANIFEST_DIR"), &[2], &matchers);
 }
 
 criterion_group!(benches, bench);

@@ -12,7 +12,7 @@
 use geodesics::{Engine, Method};
 use mesh_core::remesh::decimate::decimate;
 use mesh_core::sampling::{DistanceField, farthest_point_sampling};
-use mesh_core::{FaceId, MatchError, Topology, TriMesh};
+use mesh_core::{CacheKey, FaceId, MatchError, Topology, TriMesh};
 
 /// A point on a face of the coarse mesh: the face and barycentric weights.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,6 +56,19 @@ impl DistanceField for Rows<'_> {
     }
 }
 
+/// The parameters a [`Coarse`] depends on: its key in the shape's cache.
+#[derive(Clone, Debug, Hash, PartialEq, Eq)]
+pub struct CoarseKey {
+    /// About how many vertices the coarse mesh has.
+    pub vertices: usize,
+    /// Farthest-point samples kept as initialization candidates.
+    pub samples: usize,
+}
+
+impl CacheKey for CoarseKey {
+    type Value = Coarse;
+}
+
 impl Coarse {
     /// Decimate `mesh` to about `m` vertices (a mesh with fewer is used as it
     /// is), compute all distances and `samples` farthest-point samples.
@@ -72,11 +85,9 @@ impl Coarse {
         };
         let ctopo = coarse.topology();
         if ctopo.n_components() != 1 {
-            return Err(MatchError::Failed {
-                reason: format!(
-                    "the coarse mesh has {} components; GMDS needs one",
-                    ctopo.n_components()
-                ),
+            return Err(MatchError::Components {
+                what: "the coarse mesh",
+                found: ctopo.n_components(),
             });
         }
         let n = coarse.n_vertices();
@@ -85,12 +96,10 @@ impl Coarse {
         // Every vertex a sample: the whole matrix, symmetrized.
         let d = geodesics::sample_distances(&engine, &all)?;
         if let Some(bad) = d.iter().position(|x| !x.is_finite()) {
-            return Err(MatchError::Failed {
-                reason: format!(
-                    "coarse vertices {} and {} are not connected",
-                    bad / n,
-                    bad % n
-                ),
+            return Err(MatchError::NotConnected {
+                what: "coarse vertices",
+                a: (bad / n) as u32,
+                b: (bad % n) as u32,
             });
         }
         let count = samples.min(n);

@@ -45,7 +45,7 @@ pub mod params;
 
 pub use params::GmdsParams;
 
-use coarse::{Coarse, Point};
+use coarse::{Coarse, CoarseKey, Point};
 use geodesics::{Method, shape_engine};
 use match_kit::qap;
 use mesh_core::remesh::surface::Projector;
@@ -93,11 +93,13 @@ impl GmdsMatcher {
 
     /// The coarse X of a null, computed once (cached).
     pub fn coarse(&self, null: &Shape) -> Result<Arc<Coarse>, MatchError> {
-        let p = &self.params;
-        let key = format!("gmds/coarse/{}/{}", p.coarse_vertices, p.init_candidates);
+        let key = CoarseKey {
+            vertices: self.params.coarse_vertices,
+            samples: self.params.init_candidates,
+        };
         let topo = null.topology()?;
-        null.cached(&key, || {
-            Coarse::new(null.mesh(), &topo, p.coarse_vertices, p.init_candidates)
+        null.cached(key, |key| {
+            Coarse::new(null.mesh(), &topo, key.vertices, key.samples)
         })
     }
 
@@ -109,31 +111,35 @@ impl GmdsMatcher {
         let ny = target.mesh().n_vertices();
         let n = p.points;
         if ny < n + 1 {
-            return Err(MatchError::Failed {
-                reason: format!("Y has {ny} vertices, fewer than the {} needed", n + 1),
+            return Err(MatchError::TooSmall {
+                what: "vertices of Y",
+                have: ny,
+                need: n + 1,
             });
         }
         if coarse.m() < n {
-            return Err(MatchError::Failed {
-                reason: format!(
-                    "X has {} vertices, fewer than the {n} points to match",
-                    coarse.m()
-                ),
+            return Err(MatchError::TooSmall {
+                what: "vertices of the coarse X",
+                have: coarse.m(),
+                need: n,
             });
         }
         // 1. Samples of Y, the first the vertex farthest from vertex 0.
         let samples: Vec<u32> =
             farthest_point_sampling(engine.as_ref(), n + 1, 0)?.samples[1..].to_vec();
         let mut delta = geodesics::sample_distances(&engine, &samples)?;
-        if delta.iter().any(|d| !d.is_finite()) {
-            return Err(MatchError::Failed {
-                reason: "the samples of Y are not all connected (Y has several components)".into(),
+        if let Some(bad) = delta.iter().position(|d| !d.is_finite()) {
+            return Err(MatchError::NotConnected {
+                what: "samples of Y",
+                a: samples[bad / n],
+                b: samples[bad % n],
             });
         }
         let scale = (coarse.mesh.area() / target.mesh().area()).sqrt();
         if !scale.is_finite() || scale <= 0.0 {
-            return Err(MatchError::Failed {
-                reason: "Y has no area".into(),
+            return Err(MatchError::Degenerate {
+                what: "the area ratio of X to Y".into(),
+                value: scale * scale,
             });
         }
         for d in &mut delta {
@@ -157,8 +163,8 @@ impl GmdsMatcher {
                 best = Some(run);
             }
         }
-        let best = best.ok_or_else(|| MatchError::Failed {
-            reason: "no initialization".into(),
+        let best = best.ok_or(MatchError::NoCandidate {
+            what: "initialization",
         })?;
         Ok(Solution {
             samples,
@@ -195,8 +201,8 @@ impl GmdsMatcher {
             let r = d[i * n + j] - coarse.d(cands[a], cands[b]);
             r * r
         })
-        .ok_or_else(|| MatchError::Failed {
-            reason: "the initialization has non-finite costs".into(),
+        .ok_or(MatchError::NonFinite {
+            what: "the initialization's costs",
         })?;
         let init = qap::solve(&problem, p.max_nodes);
         let mut points: Vec<Point> = init

@@ -4,7 +4,7 @@
 
 #![allow(clippy::unwrap_used)] // test helpers: a failure is a failed test
 
-use creatures::{Creature, CreatureParams};
+use creatures::Creature;
 use geodesics::{Engine, Method, Source};
 use gmds::{GmdsMatcher, GmdsParams};
 use mesh_core::{Matcher, Shape, SurfacePoint};
@@ -12,16 +12,8 @@ use mesh_core::{Matcher, Shape, SurfacePoint};
 #[test]
 fn a_permuted_copy_is_matched_with_near_zero_stress() {
     for c in [Creature::Biped, Creature::Quadruped, Creature::LongNeck] {
-        let creatures::PermutedCopy { x, y, order, sym } = creatures::permuted_copy(
-            c,
-            &CreatureParams {
-                vertices: 3000,
-                seed: 5,
-                ..CreatureParams::default()
-            },
-            29,
-        )
-        .unwrap();
+        let creatures::PermutedCopy { x, y, order, sym } =
+            test_kit::contract::permuted_copy(c, creatures::Version::default(), 29);
         let (sx, sy) = (Shape::new("x", x.clone()), Shape::new("y", y));
         let m = GmdsMatcher::new(GmdsParams::default()).unwrap();
         let s = m.solve(&sx, &sy).unwrap();

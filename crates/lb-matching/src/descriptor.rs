@@ -19,12 +19,10 @@ pub fn global_point_signature(
     k: usize,
 ) -> Result<Vec<f64>, MatchError> {
     if basis.k() < skip + k {
-        return Err(MatchError::Failed {
-            reason: format!(
-                "the eigenbasis has {} pairs, {} needed",
-                basis.k(),
-                skip + k
-            ),
+        return Err(MatchError::TooSmall {
+            what: "eigenpairs",
+            have: basis.k(),
+            need: skip + k,
         });
     }
     let n = basis.vectors.nrows();
@@ -32,11 +30,9 @@ pub fn global_point_signature(
     for c in 0..k {
         let lambda = basis.values[skip + c];
         if !(lambda > 0.0 && lambda.is_finite()) {
-            return Err(MatchError::Failed {
-                reason: format!(
-                    "eigenvalue {} is {lambda}, not positive: is the mesh connected?",
-                    skip + c
-                ),
+            return Err(MatchError::Degenerate {
+                what: format!("eigenvalue {}", skip + c),
+                value: lambda,
             });
         }
         let s = 1.0 / lambda.sqrt();

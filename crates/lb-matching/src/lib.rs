@@ -56,7 +56,7 @@ use mesh_core::sampling::farthest_point_sampling;
 use mesh_core::{
     Correspondence, Density, LaplacianKind, MatchError, Matcher, Shape, SurfacePoint, VertexId,
 };
-use pool::{Pool, ShapeData, diameter};
+use pool::{Pool, PoolKey, ShapeData, ShapeDataKey, diameter};
 use std::sync::Arc;
 
 /// LB1 (graph Laplacian) or LB2 (cotangent Laplacian).
@@ -132,17 +132,23 @@ impl LbMatcher {
     pub fn shape_data(&self, shape: &Shape) -> Result<Arc<ShapeData>, MatchError> {
         let p = &self.params;
         let count = p.sign_points.max(p.pool);
-        let key = format!("lb-matching/{}/{}/{count}", self.kind.name(), p.k + 1);
-        shape.cached(&key, || ShapeData::new(shape, self.kind, p.k + 1, count))
+        let key = ShapeDataKey {
+            kind: self.kind,
+            dims: p.k + 1,
+            count,
+        };
+        shape.cached(key, |key| ShapeData::new(shape, key))
     }
 
     /// The candidate pool of a null shape, computed once (cached).
     pub fn pool(&self, null: &Shape) -> Result<Arc<Pool>, MatchError> {
         let data = self.shape_data(null)?;
-        let key = format!("lb-matching/pool/{}", self.params.pool);
-        null.cached(&key, || {
+        let key = PoolKey {
+            points: self.params.pool,
+        };
+        null.cached(key, |key| {
             let engine = shape_engine(null, Method::Fmm)?;
-            Pool::new(&engine, &data, self.params.pool)
+            Pool::new(&engine, &data.sample, key)
         })
     }
 
@@ -200,8 +206,8 @@ impl LbMatcher {
             let dx = pool.d(cand[i * c + a], cand[j * c + b]) / pool.reach;
             beta * (dy[i * n + j] - dx).abs()
         })
-        .ok_or_else(|| MatchError::Failed {
-            reason: "the assignment has non-finite costs (descriptors or distances)".into(),
+        .ok_or(MatchError::NonFinite {
+            what: "the assignment's costs (descriptors or distances)",
         })?;
         let s = qap::solve(&qap, p.max_nodes);
         Ok(Solved {
@@ -255,17 +261,21 @@ impl Matcher for LbMatcher {
         let n = p.points;
         let ny = target.mesh().n_vertices();
         if ny < n + 1 {
-            return Err(MatchError::Failed {
-                reason: format!("Y has {ny} vertices, fewer than the {} needed", n + 1),
+            return Err(MatchError::TooSmall {
+                what: "vertices of Y",
+                have: ny,
+                need: n + 1,
             });
         }
         let samples: Vec<u32> =
             farthest_point_sampling(engine_y.as_ref(), n + 1, 0)?.samples[1..].to_vec();
         let dy_raw = geodesics::sample_distances(&engine_y, &samples)?;
         let reach_y = diameter(&engine_y)?;
-        if dy_raw.iter().any(|d| !d.is_finite()) {
-            return Err(MatchError::Failed {
-                reason: "the samples of Y are not all connected (Y has several components)".into(),
+        if let Some(bad) = dy_raw.iter().position(|d| !d.is_finite()) {
+            return Err(MatchError::NotConnected {
+                what: "samples of Y",
+                a: samples[bad / n],
+                b: samples[bad % n],
             });
         }
         let dy: Vec<f64> = dy_raw.iter().map(|d| d / reach_y).collect();
@@ -278,8 +288,8 @@ impl Matcher for LbMatcher {
             .map(|h| self.solve(&x, &pool, &y_desc, &dy, h, &metric))
             .collect::<Result<_, _>>()?;
         solved.sort_by(|a, b| a.energy.total_cmp(&b.energy));
-        let best = solved.first().ok_or_else(|| MatchError::Failed {
-            reason: "no sign hypothesis".into(),
+        let best = solved.first().ok_or(MatchError::NoCandidate {
+            what: "sign hypothesis",
         })?;
         // 5. Refinement over the vertices of X.
         let g: Vec<Vec<f64>> = y_desc.iter().map(|f| best.alignment.apply_one(f)).collect();

@@ -4,7 +4,36 @@
 use crate::descriptor::global_point_signature;
 use geodesics::{Engine, Source};
 use mesh_core::sampling::{Euclidean, farthest_point_sampling};
-use mesh_core::{LaplacianKind, MatchError, Shape};
+use mesh_core::{CacheKey, LaplacianKind, MatchError, Shape};
+
+/// The parameters [`ShapeData`] depends on: its key in the shape's cache.
+#[derive(Clone, Debug, Hash, PartialEq, Eq)]
+pub struct ShapeDataKey {
+    /// The Laplacian of the descriptors.
+    pub kind: LaplacianKind,
+    /// Descriptor dimensions.
+    pub dims: usize,
+    /// Points of the farthest-point sample.
+    pub count: usize,
+}
+
+impl CacheKey for ShapeDataKey {
+    type Value = ShapeData;
+}
+
+/// The key of a null's [`Pool`]: its size. The pool is the first `points`
+/// of the shape's Euclidean farthest-point sample, which depends on nothing
+/// else (every prefix of the sample is itself the sample of that size), so
+/// LB1 and LB2 share it.
+#[derive(Clone, Debug, Hash, PartialEq, Eq)]
+pub struct PoolKey {
+    /// Pool points.
+    pub points: usize,
+}
+
+impl CacheKey for PoolKey {
+    type Value = Pool;
+}
 
 /// What the LB methods need of any shape, computed once.
 #[derive(Debug)]
@@ -21,19 +50,16 @@ pub struct ShapeData {
 }
 
 impl ShapeData {
-    /// Compute for `shape` with `dims` descriptor dimensions of `kind` and a
-    /// sample of `count` points (fewer on a smaller mesh).
-    pub fn new(
-        shape: &Shape,
-        kind: LaplacianKind,
-        dims: usize,
-        count: usize,
-    ) -> Result<Self, MatchError> {
+    /// Compute for `shape` with `key.dims` descriptor dimensions of
+    /// `key.kind` and a sample of `key.count` points (fewer on a smaller mesh).
+    pub fn new(shape: &Shape, key: &ShapeDataKey) -> Result<Self, MatchError> {
+        let &ShapeDataKey { kind, dims, count } = key;
         let op = shape.operator(kind)?;
         let skip = op.null_space.len();
         if skip != 1 {
-            return Err(MatchError::Failed {
-                reason: format!("the mesh has {skip} connected components; LB needs exactly one"),
+            return Err(MatchError::Components {
+                what: "the mesh",
+                found: skip,
             });
         }
         let basis = shape.eigenbasis(kind, dims + skip)?;
@@ -96,9 +122,10 @@ pub fn diameter(engine: &Engine) -> Result<f64, MatchError> {
         best = d;
         a = b;
     }
-    if best.is_nan() || best <= 0.0 {
-        return Err(MatchError::Failed {
-            reason: "all geodesic distances are zero".into(),
+    if !(best.is_finite() && best > 0.0) {
+        return Err(MatchError::Degenerate {
+            what: "the geodesic diameter".into(),
+            value: best,
         });
     }
     Ok(best)
@@ -119,24 +146,24 @@ pub struct Pool {
 }
 
 impl Pool {
-    /// The pool of the first `count` points of `data.sample`.
-    pub fn new(engine: &Engine, data: &ShapeData, count: usize) -> Result<Self, MatchError> {
-        let vertices: Vec<u32> = data.sample.iter().take(count).copied().collect();
+    /// The pool of the first `key.points` points of `sample`.
+    pub fn new(engine: &Engine, sample: &[u32], key: &PoolKey) -> Result<Self, MatchError> {
+        let vertices: Vec<u32> = sample.iter().take(key.points).copied().collect();
         let p = vertices.len();
         if p < 2 {
-            return Err(MatchError::Failed {
-                reason: format!("a pool of {p} point(s) is too small"),
+            return Err(MatchError::TooSmall {
+                what: "pool points",
+                have: p,
+                need: 2,
             });
         }
         let distances = geodesics::sample_distances(engine, &vertices)?;
         let reach = diameter(engine)?;
         if let Some(bad) = distances.iter().position(|d| !d.is_finite()) {
-            return Err(MatchError::Failed {
-                reason: format!(
-                    "pool points {} and {} are not connected",
-                    vertices[bad / p],
-                    vertices[bad % p]
-                ),
+            return Err(MatchError::NotConnected {
+                what: "pool points",
+                a: vertices[bad / p],
+                b: vertices[bad % p],
             });
         }
         let mut nearest: Vec<f64> = (0..p)

@@ -7,9 +7,9 @@
 
 #![allow(clippy::unwrap_used)] // test helpers: a failure is a failed test
 
-use creatures::{Creature, CreatureParams};
+use creatures::Creature;
 use lb_matching::{LbMatcher, LbParams};
-use mesh_core::{Matcher, Shape, SurfacePoint};
+use mesh_core::{Matcher, Shape};
 
 #[test]
 fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
@@ -18,16 +18,8 @@ fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
             Creature::Biped => creatures::Version::V1,
             _ => creatures::Version::default(),
         };
-        let creatures::PermutedCopy { x, y, order, sym } = creatures::permuted_copy(
-            c,
-            &CreatureParams {
-                vertices: 3000,
-                seed: 5,
-                version,
-            },
-            23,
-        )
-        .unwrap();
+        let creatures::PermutedCopy { x, y, order, sym } =
+            test_kit::contract::permuted_copy(c, version, 23);
         let (sx, sy) = (Shape::new("x", x.clone()), Shape::new("y", y));
         for m in [
             LbMatcher::lb1(LbParams::default()).unwrap(),
@@ -36,15 +28,7 @@ fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
             let corr = m.correspond(&sx, &sy).unwrap();
             corr.validate(sy.mesh(), &x).unwrap();
             assert_eq!(corr.pairs.len(), LbParams::default().points);
-            let (mut direct, mut mirror) = (0, 0);
-            for (py, px) in &corr.pairs {
-                let (SurfacePoint::Vertex(yv), SurfacePoint::Vertex(xv)) = (py, px) else {
-                    panic!("LB returns vertex pairs");
-                };
-                let truth = order[yv.idx()];
-                direct += usize::from(xv.0 == truth);
-                mirror += usize::from(xv.0 == sym[truth as usize]);
-            }
+            let [direct, mirror] = test_kit::contract::exact_readings(&corr, &order, &sym);
             eprintln!(
                 "{} {}: {direct} direct, {mirror} mirrored of {}",
                 c.name(),

@@ -45,7 +45,9 @@ pub mod topology;
 
 pub use error::{MeshError, Result};
 pub use ids::{FaceId, VertexId};
-pub use matcher::{Correspondence, Density, MatchError, Matcher, Shape, ShapeCache, SurfacePoint};
+pub use matcher::{
+    CacheKey, Correspondence, Density, KeyF64, MatchError, Matcher, Shape, ShapeCache, SurfacePoint,
+};
 pub use mesh::TriMesh;
 pub use spectral::{Eigenbasis, LaplacianKind, Operator, SpectrumParams};
 pub use topology::Topology;

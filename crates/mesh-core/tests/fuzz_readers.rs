@@ -108,9 +108,7 @@ fn apply(bytes: &mut Vec<u8>, d: &Damage) {
 
 /// An error of a reader: one line, naming the file.
 fn check_error(e: &mesh_core::MeshError) {
-    let text = e.to_string();
-    assert!(text.starts_with(PATH), "does not name the file: {text}");
-    assert!(!text.contains('\n'), "more than one line: {text}");
+    test_kit::assert_one_line_naming(e, PATH);
 }
 
 proptest! {

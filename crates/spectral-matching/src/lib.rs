@@ -55,7 +55,7 @@ use mesh_core::knn::NearestNeighbors;
 use mesh_core::sampling::{Euclidean, farthest_point_sampling};
 use mesh_core::spectral::laplacian::{gaussian_edge_weights, graph_operator};
 use mesh_core::spectral::spectrum::{SpectrumParams, eigenbasis};
-use mesh_core::{Correspondence, Density, LaplacianKind, MatchError, Matcher, Shape};
+use mesh_core::{CacheKey, Correspondence, Density, LaplacianKind, MatchError, Matcher, Shape};
 use std::sync::Arc;
 
 /// Points of each shape's subsample on which alignments are scored.
@@ -78,14 +78,35 @@ pub const SAMPLE_POINTS: usize = 2000;
 /// A shape's deterministic farthest-point subsample in space (every vertex
 /// if it has fewer), cached: each null's serves all its pairs.
 pub fn samples(shape: &Shape) -> Result<Arc<Vec<u32>>, MatchError> {
-    let key = format!("spectral-matching/samples/{SAMPLE_POINTS}");
-    shape.cached(&key, || {
+    shape.cached(SamplesKey(SAMPLE_POINTS), |&SamplesKey(points)| {
         let pts = shape.mesh().positions();
-        if pts.len() <= SAMPLE_POINTS {
-            return Ok::<_, MatchError>((0..pts.len() as u32).collect());
+        if pts.len() <= points {
+            return Ok((0..pts.len() as u32).collect());
         }
-        Ok(farthest_point_sampling(&Euclidean::new(pts), SAMPLE_POINTS, 0)?.samples)
+        Ok(farthest_point_sampling(&Euclidean::new(pts), points, 0)?.samples)
     })
+}
+
+/// The cache key of a shape's spatial subsample: its size.
+#[derive(Debug, Hash, PartialEq, Eq)]
+struct SamplesKey(usize);
+
+impl CacheKey for SamplesKey {
+    type Value = Vec<u32>;
+}
+
+/// The cache key of a shape's graph eigenbasis: what the graph's weights,
+/// its Laplacian and the number of eigenvectors depend on.
+#[derive(Debug, Hash, PartialEq, Eq)]
+struct BasisKey {
+    distance: EdgeDistance,
+    kind: LaplacianKind,
+    k: usize,
+}
+
+impl CacheKey for BasisKey {
+    /// The basis and how many null vectors lead it.
+    type Value = (Eigenbasis, usize);
 }
 
 /// The rows `idx` of the row-major `n x dim` embedding `e`.
@@ -152,22 +173,21 @@ impl SpectralMatcher {
     /// The eigenbasis of a shape's graph Laplacian with these weights, with
     /// every eigenvector any step needs, computed once per shape (cached).
     fn basis(&self, shape: &Shape) -> Result<Arc<(Eigenbasis, usize)>, MatchError> {
-        let k = self.params.k.max(self.params.refine_k);
-        let key = format!(
-            "spectral-matching/{:?}/{}/{k}",
-            self.params.distance,
-            self.kind.name()
-        );
-        shape.cached(&key, || {
+        let key = BasisKey {
+            distance: self.params.distance,
+            kind: self.kind,
+            k: self.params.k.max(self.params.refine_k),
+        };
+        shape.cached(key, |key| {
             let topo = shape.topology()?;
             let mesh = shape.mesh();
-            let w: Vec<f64> = match self.params.distance {
+            let w: Vec<f64> = match key.distance {
                 EdgeDistance::Hops => vec![0.5; topo.edges.len()],
                 EdgeDistance::Length => gaussian_edge_weights(mesh, &topo, None)?.0,
             };
-            let op = graph_operator(&topo, mesh.n_vertices(), &w, self.kind)?;
+            let op = graph_operator(&topo, mesh.n_vertices(), &w, key.kind)?;
             let skip = op.null_space.len();
-            let b = eigenbasis(&op, &SpectrumParams::new(k + skip))?;
+            let b = eigenbasis(&op, &SpectrumParams::new(key.k + skip))?;
             Ok::<_, MatchError>((b, skip))
         })
     }
@@ -272,8 +292,8 @@ impl Matcher for SpectralMatcher {
             }
         }
         let Some((r, residual, reg)) = best else {
-            return Err(MatchError::Failed {
-                reason: "no alignment of the embeddings to start from".into(),
+            return Err(MatchError::NoCandidate {
+                what: "alignment of the embeddings",
             });
         };
         let map = refinement.assign(&r);

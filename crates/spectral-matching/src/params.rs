@@ -4,7 +4,7 @@ use mesh_core::MatchError;
 
 /// The distance between adjacent vertices that the Gaussian edge weights
 /// `w = exp(-d^2 / sigma^2)` are taken of.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum EdgeDistance {
     /// Shortest-path distance in edges: 1 for every edge, so with

@@ -9,12 +9,10 @@ use benchmark::EvalSamples;
 use mesh_core::Matcher;
 use spectral_matching::{EdgeDistance, SmParams, SpectralMatcher};
 use std::sync::Arc;
+use test_kit::contract::real_isometry_scores;
 
 #[test]
 fn real_isometry_pairs_are_matched() {
-    let Some(data) = test_kit::data_dir(env!("CARGO_MANIFEST_DIR")) else {
-        return;
-    };
     // The defaults (hop distances), and edge lengths for comparison (reported,
     // not held to the bound; slow to register, so on strength 1 only).
     let length = SmParams {
@@ -31,23 +29,17 @@ fn real_isometry_pairs_are_matched() {
         .into_iter()
         .map(|m| Arc::new(m) as Arc<dyn Matcher>)
         .collect();
-    let scores = benchmark::real::isometry_pairs(
-        &data.join("shrec10"),
+    let lengths =
+        |s: &benchmark::real::RealScore| if s.method < 2 { "" } else { " (lengths)" }.to_string();
+    let Some(scores) = real_isometry_scores(
+        env!("CARGO_MANIFEST_DIR"),
         &methods,
         EvalSamples::default(),
         |i, pair| i >= 2 && pair.strength > 1,
-    )
-    .unwrap();
-    for s in &scores {
-        let tag = if s.method < 2 { "" } else { " (lengths)" };
-        eprintln!(
-            "{} | {}{tag} {:.10} ({:.1} s)",
-            s.pair.stem(),
-            methods[s.method].name(),
-            s.d,
-            s.seconds
-        );
-    }
+        lengths,
+    ) else {
+        return;
+    };
     for (i, m) in methods.iter().enumerate() {
         let d: Vec<f64> = scores
             .iter()

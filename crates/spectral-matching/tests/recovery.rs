@@ -9,8 +9,9 @@
 #![allow(clippy::unwrap_used)] // test helpers: a failure is a failed test
 
 use creatures::{Creature, CreatureParams};
-use mesh_core::{Matcher, Shape};
+use mesh_core::{MatchError, Matcher, Shape};
 use spectral_matching::{SmParams, SpectralMatcher};
+use test_kit::contract::Disconnected;
 
 #[test]
 fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
@@ -65,14 +66,36 @@ fn bad_parameters_are_named() {
         k: 0,
         ..SmParams::default()
     })
-    .unwrap_err()
-    .to_string();
-    assert!(e.contains("`k`"), "{e}");
+    .unwrap_err();
+    assert!(
+        matches!(e, MatchError::InvalidParameter { name: "k", .. }),
+        "{e:?}"
+    );
     let e = SpectralMatcher::sm2(SmParams {
         outliers: 1.0,
         ..SmParams::default()
     })
-    .unwrap_err()
-    .to_string();
-    assert!(e.contains("outliers"), "{e}");
+    .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            MatchError::InvalidParameter {
+                name: "outliers",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn bad_shapes_are_errors() {
+    for m in [
+        SpectralMatcher::sm1(SmParams::default()).unwrap(),
+        SpectralMatcher::sm2(SmParams::default()).unwrap(),
+    ] {
+        test_kit::contract::bad_shapes_are_errors(&m, Disconnected::Matched, 2, |y| {
+            y.mesh().n_vertices()
+        });
+    }
 }

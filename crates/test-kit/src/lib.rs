@@ -1,10 +1,20 @@
 //! # test-kit
 //!
 //! What the workspace's tests and benches share and the libraries must not
-//! carry: the lookup of the reference data (`../shared/data`, or
-//! `SHREC10_DATA`), with a skip that shows in the test run's output (not
-//! only in a failed test's captured output) and that fails under CI, where
-//! the data must be present.
+//! carry:
+//!
+//! - [`data_dir`]: the lookup of the reference data (`../shared/data`, or
+//!   `SHREC10_DATA`), with a skip that shows in the test run's output (not
+//!   only in a failed test's captured output) and that fails under CI, where
+//!   the data must be present;
+//! - [`contract`]: what every [`mesh_core::Matcher`] is held to: bad shapes
+//!   give typed errors, a renumbered copy of a creature comes back, the real
+//!   isometry pairs are scored (each method's tests set their own bounds);
+//! - [`mod@bench`]: the method benches' harness, timing the preparation of a
+//!   null and the match of one pair at about 25k vertices.
+
+pub mod bench;
+pub mod contract;
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -39,6 +49,14 @@ pub fn data_dir(manifest_dir: &str) -> Option<PathBuf> {
         dir.display()
     );
     None
+}
+
+/// An error message as the house wants it: one line, starting with the
+/// file it is about.
+pub fn assert_one_line_naming(error: &impl std::fmt::Display, path: &str) {
+    let text = error.to_string();
+    assert!(text.starts_with(path), "does not name the file: {text}");
+    assert!(!text.contains('\n'), "more than one line: {text}");
 }
 
 /// The workspace root above `manifest_dir`: the directory holding

@@ -70,16 +70,23 @@ impl Evaluator {
     pub fn new(x: TriMesh, sym: Vec<u32>, fields: FieldCache) -> Result<Self> {
         let n = x.n_vertices();
         if sym.len() != n || fields.n_vertices() != n {
-            return Err(BenchError::Invalid(format!(
-                "symmetry map of {} entries and fields on {} vertices for a null of {n}",
-                sym.len(),
-                fields.n_vertices()
-            )));
+            let (what, have) = if sym.len() != n {
+                ("the symmetry map", sym.len())
+            } else {
+                ("the distance fields", fields.n_vertices())
+            };
+            return Err(BenchError::SizeMismatch {
+                what,
+                have,
+                expected: n,
+            });
         }
         if let Some(&bad) = sym.iter().find(|&&s| s as usize >= n) {
-            return Err(BenchError::Invalid(format!(
-                "symmetry map entry {bad} out of range ({n} vertices)"
-            )));
+            return Err(BenchError::OutOfRange {
+                what: "symmetry map entry",
+                index: bad.into(),
+                len: n,
+            });
         }
         let size = x.area().sqrt();
         let diameter = geodesic_diameter(fields.engine(), n)?;
@@ -152,7 +159,9 @@ impl Evaluator {
     ) -> Result<Score> {
         self.score_all(y, labels, &[c], sample)?
             .pop()
-            .unwrap_or_else(|| Err(BenchError::Invalid("nothing to score".into())))
+            .unwrap_or(Err(BenchError::Empty {
+                what: "no correspondence",
+            }))
     }
 
     /// Score several correspondences of the same pair (several methods), with
@@ -258,7 +267,9 @@ impl Evaluator {
                 let (mut s, chosen) = self
                     .score_sampled(y, labels, &[c], &sample)?
                     .pop()
-                    .unwrap_or_else(|| Err(BenchError::Invalid("nothing to score".into())))?;
+                    .unwrap_or(Err(BenchError::Empty {
+                        what: "no correspondence",
+                    }))?;
                 s.evaluation = Some(Evaluation::Estimated {
                     samples: s.m,
                     standard_error: standard_error(&chosen),
@@ -327,17 +338,19 @@ impl Evaluator {
 
     fn check_labels(&self, y: &TriMesh, labels: &[u32]) -> Result<()> {
         if labels.len() != y.n_vertices() {
-            return Err(BenchError::Invalid(format!(
-                "{} labels for a shape of {} vertices",
-                labels.len(),
-                y.n_vertices()
-            )));
+            return Err(BenchError::SizeMismatch {
+                what: "labels",
+                have: labels.len(),
+                expected: y.n_vertices(),
+            });
         }
         let n = self.x.n_vertices() as u32;
         if let Some(&bad) = labels.iter().find(|&&g| g >= n) {
-            return Err(BenchError::Invalid(format!(
-                "label {bad} out of range ({n} null vertices)"
-            )));
+            return Err(BenchError::OutOfRange {
+                what: "label",
+                index: bad.into(),
+                len: n as usize,
+            });
         }
         Ok(())
     }
@@ -351,14 +364,15 @@ impl Evaluator {
         c: &Correspondence,
         sample: Option<&[u32]>,
     ) -> Result<Plan> {
-        c.validate(y, &self.x)
-            .map_err(|e| BenchError::Invalid(e.to_string()))?;
+        c.validate(y, &self.x)?;
         let pairs: Vec<&(SurfacePoint, SurfacePoint)> = match sample {
             Some(sample) => sample
                 .iter()
                 .map(|&v| {
-                    c.pairs.get(v as usize).ok_or_else(|| {
-                        BenchError::Invalid(format!("sample vertex {v} beyond the dense map"))
+                    c.pairs.get(v as usize).ok_or(BenchError::OutOfRange {
+                        what: "sample vertex",
+                        index: v.into(),
+                        len: c.pairs.len(),
                     })
                 })
                 .collect::<Result<_>>()?,
@@ -421,26 +435,23 @@ impl Evaluator {
         let mut direct = Vec::with_capacity(plan.len());
         let mut symmetric = Vec::with_capacity(plan.len());
         for (g, w) in plan {
-            let row = rows
-                .get(g)
-                .ok_or_else(|| BenchError::Invalid(format!("no field from vertex {g}")))?;
+            let row = rows.get(g).ok_or(BenchError::MissingField { vertex: *g })?;
             let d: f64 = w.iter().map(|&(v, a)| a * f64::from(row[v as usize])).sum();
             let s: f64 = w
                 .iter()
                 .map(|&(v, a)| a * f64::from(row[self.sym[v as usize] as usize]))
                 .sum();
             if !(d.is_finite() && s.is_finite()) {
-                return Err(BenchError::Invalid(
-                    "a matched point is unreachable from its ground truth (the null is disconnected)"
-                        .into(),
-                ));
+                return Err(BenchError::Unreachable);
             }
             direct.push(d);
             symmetric.push(s);
         }
         let m = direct.len();
         if m == 0 {
-            return Err(BenchError::Invalid("no pair to evaluate".into()));
+            return Err(BenchError::Empty {
+                what: "the correspondence has no pair",
+            });
         }
         let (sd, ss): (f64, f64) = (direct.iter().sum(), symmetric.iter().sum());
         let use_sym = ss < sd;

@@ -422,9 +422,8 @@ impl<'a> Sweep<'a> {
             handles
                 .into_iter()
                 .map(|h| {
-                    h.join().unwrap_or_else(|_| {
-                        Err(BenchError::Invalid("a sweep worker panicked".into()))
-                    })
+                    h.join()
+                        .unwrap_or_else(|_| Err(BenchError::Panicked { during: "a sweep" }))
                 })
                 .collect()
         });

@@ -373,8 +373,10 @@ impl RecordStore {
 
     /// Write `tables` as `tables.md`, `.csv`, `.tex` and `.json`.
     fn write_table_files(&self, tables: &Tables) -> Result<()> {
-        let json = serde_json::to_string_pretty(&tables)
-            .map_err(|e| BenchError::Invalid(format!("tables cannot be written as JSON: {e}")))?;
+        let json = serde_json::to_string_pretty(&tables).map_err(|source| BenchError::Json {
+            path: self.dir.join("tables.json"),
+            source,
+        })?;
         for (name, text) in [
             ("tables.md", tables.to_markdown()),
             ("tables.csv", tables.to_csv()),
@@ -430,11 +432,9 @@ fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(io_error(dir))?;
     }
-    let text = serde_json::to_string_pretty(value).map_err(|e| {
-        BenchError::Invalid(format!(
-            "{}: cannot be written as JSON: {e}",
-            path.display()
-        ))
+    let text = serde_json::to_string_pretty(value).map_err(|source| BenchError::Json {
+        path: path.to_path_buf(),
+        source,
     })?;
     mesh_core::io::write_output(path, |w| {
         use std::io::Write;

@@ -21,28 +21,55 @@ pub enum SurfacePoint {
     },
 }
 
+/// Why a [`SurfacePoint`] is not a point of a mesh.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PointProblem {
+    /// The vertex is not one of the mesh's.
+    #[error("vertex {vertex} out of range ({vertices} vertices)")]
+    VertexOutOfRange {
+        /// The vertex.
+        vertex: VertexId,
+        /// The mesh's vertex count.
+        vertices: usize,
+    },
+    /// The face is not one of the mesh's.
+    #[error("face {face} out of range ({faces} faces)")]
+    FaceOutOfRange {
+        /// The face.
+        face: FaceId,
+        /// The mesh's face count.
+        faces: usize,
+    },
+    /// The coordinates are not a point of the face.
+    #[error("invalid barycentric coordinates {bary:?} on face {face}")]
+    Barycentric {
+        /// The face.
+        face: FaceId,
+        /// The coordinates.
+        bary: [f64; 3],
+    },
+}
+
 impl SurfacePoint {
     /// Check that the point exists on `mesh` (ids in range, barycentric
     /// coordinates finite, non-negative up to 1e-9 and summing to 1 within 1e-6).
-    pub fn validate(&self, mesh: &TriMesh) -> Result<(), String> {
+    pub fn validate(&self, mesh: &TriMesh) -> Result<(), PointProblem> {
         match *self {
             SurfacePoint::Vertex(v) if v.idx() < mesh.n_vertices() => Ok(()),
-            SurfacePoint::Vertex(v) => Err(format!(
-                "vertex {v} out of range ({} vertices)",
-                mesh.n_vertices()
-            )),
+            SurfacePoint::Vertex(vertex) => Err(PointProblem::VertexOutOfRange {
+                vertex,
+                vertices: mesh.n_vertices(),
+            }),
             SurfacePoint::Face { face, bary } => {
                 if face.idx() >= mesh.n_faces() {
-                    return Err(format!(
-                        "face {face} out of range ({} faces)",
-                        mesh.n_faces()
-                    ));
+                    return Err(PointProblem::FaceOutOfRange {
+                        face,
+                        faces: mesh.n_faces(),
+                    });
                 }
                 let s: f64 = bary.iter().sum();
                 if bary.iter().any(|b| !b.is_finite() || *b < -1e-9) || (s - 1.0).abs() > 1e-6 {
-                    return Err(format!(
-                        "invalid barycentric coordinates {bary:?} on face {face}"
-                    ));
+                    return Err(PointProblem::Barycentric { face, bary });
                 }
                 Ok(())
             }
@@ -167,12 +194,16 @@ impl Correspondence {
                 }
             }
         }
-        for (k, (p, q)) in self.pairs.iter().enumerate() {
-            p.validate(y).map_err(|r| MatchError::InvalidOutput {
-                reason: format!("pair {k}, on Y: {r}"),
+        for (pair, (p, q)) in self.pairs.iter().enumerate() {
+            p.validate(y).map_err(|problem| MatchError::InvalidPoint {
+                pair,
+                on: "Y",
+                problem,
             })?;
-            q.validate(x).map_err(|r| MatchError::InvalidOutput {
-                reason: format!("pair {k}, on X: {r}"),
+            q.validate(x).map_err(|problem| MatchError::InvalidPoint {
+                pair,
+                on: "X",
+                problem,
             })?;
         }
         Ok(())

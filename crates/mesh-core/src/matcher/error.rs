@@ -1,5 +1,6 @@
 //! Why a method could not produce a correspondence.
 
+use super::PointProblem;
 use crate::error::MeshError;
 
 /// Why a method could not produce a correspondence.
@@ -22,11 +23,71 @@ pub enum MatchError {
         /// What is wrong.
         reason: String,
     },
-    /// The method failed for a reason of its own.
-    #[error("{reason}")]
-    Failed {
-        /// What happened.
-        reason: String,
+    /// An input is smaller than the method needs.
+    #[error("{what}: {have}, at least {need} needed")]
+    TooSmall {
+        /// What is counted ("vertices of Y", "eigenpairs", ...).
+        what: &'static str,
+        /// How many there are.
+        have: usize,
+        /// How many the method needs.
+        need: usize,
+    },
+    /// A mesh has several connected components where the method needs one.
+    #[error("{what} has {found} connected components; the method needs one")]
+    Components {
+        /// Which mesh ("the mesh", "the coarse mesh").
+        what: &'static str,
+        /// How many components it has.
+        found: usize,
+    },
+    /// Two points the method relates have no path between them.
+    #[error("{what} {a} and {b} are not connected")]
+    NotConnected {
+        /// What the two are ("pool points", "samples of Y").
+        what: &'static str,
+        /// One of them (a vertex).
+        a: u32,
+        /// The other.
+        b: u32,
+    },
+    /// A quantity that must be positive and finite is not.
+    #[error("{what} is {value}, expected a positive finite value")]
+    Degenerate {
+        /// The quantity ("the area of Y", "eigenvalue 3").
+        what: String,
+        /// Its value.
+        value: f64,
+    },
+    /// A computed quantity has non-finite entries.
+    #[error("{what} has non-finite entries")]
+    NonFinite {
+        /// The quantity ("the functional map", "the assignment's costs").
+        what: &'static str,
+    },
+    /// A dense factorization or eigensolver refused its matrix.
+    #[error("{what}: the solver failed ({detail})")]
+    SolverFailed {
+        /// The system ("the functional map's normal equations").
+        what: &'static str,
+        /// What the solver said.
+        detail: String,
+    },
+    /// A search had nothing to choose from.
+    #[error("no {what} to start from")]
+    NoCandidate {
+        /// What was searched ("sign hypothesis", "initialization").
+        what: &'static str,
+    },
+    /// A pair of the method's output has a point that is not on its shape.
+    #[error("invalid correspondence: pair {pair}, on {on}: {problem}")]
+    InvalidPoint {
+        /// The pair's index.
+        pair: usize,
+        /// The shape: `Y` or `X`.
+        on: &'static str,
+        /// What is wrong with the point.
+        problem: PointProblem,
     },
     /// The method gave up, or was stopped, at its time limit.
     #[error("no answer within {seconds:.1} s")]

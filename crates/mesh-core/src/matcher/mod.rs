@@ -7,25 +7,28 @@
 //! runs several methods on each pair. Work that depends on one shape only
 //! (topology, Laplacians, eigenbases, factorizations, distance rows) is therefore
 //! kept in the [`Shape`] itself: a `Shape` owns its mesh and a [`ShapeCache`],
-//! a typed, thread-safe map from a key to an `Arc` of any value. A method asks
-//! the cache for what it needs with [`ShapeCache::get_or_try_insert`]; the first
-//! request computes it (concurrent requests for the same key wait for that one
-//! computation), later requests from any pair or any method get the same `Arc`.
+//! a thread-safe map from typed keys to `Arc`s of their values. A method asks
+//! for what it needs with [`Shape::cached`]; the first request computes it
+//! (concurrent requests for an equal key wait for that one computation), later
+//! requests from any pair or any method get the same `Arc`.
 //! The runner keeps one `Shape` per null for the whole sweep and one per
 //! transformed shape while its pairs run, and calls [`Matcher::prepare`] on each
 //! null before its pairs, so that the expensive part is done once and up front.
-//! Keys name the computation and its parameters (for example
-//! `"eigenbasis/cotan"`), so two methods that need the same thing share it: the
-//! eigenbasis helper [`Shape::eigenbasis`] keeps the largest basis computed so far
+//! A key is a type implementing [`CacheKey`], one per kind of value, whose
+//! fields are the parameters the value depends on; the value is computed from
+//! the key alone, so a key cannot leave out a parameter the computation reads,
+//! and two methods that need the same thing share it. The eigenbasis helper [`Shape::eigenbasis`] keeps the largest basis computed so far
 //! for each Laplacian and serves every smaller request from it.
 
+mod cache;
 mod correspondence;
 mod error;
 mod shape;
 
-pub use correspondence::{Correspondence, Density, SurfacePoint};
+pub use cache::{CacheKey, KeyF64, ShapeCache};
+pub use correspondence::{Correspondence, Density, PointProblem, SurfacePoint};
 pub use error::MatchError;
-pub use shape::{Shape, ShapeCache};
+pub use shape::Shape;
 
 /// A correspondence method. Implementations are parameterized structs (validated
 /// on construction); see `docs/architecture.md` for adding one.

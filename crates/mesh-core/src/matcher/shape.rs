@@ -2,87 +2,28 @@
 //! [parent module](super) on sharing per-shape work).
 
 use super::MatchError;
+use super::cache::{CacheKey, ShapeCache};
 use crate::mesh::TriMesh;
 use crate::spectral::laplacian::{LaplacianKind, Operator, laplacian};
 use crate::spectral::spectrum::{Eigenbasis, SpectrumParams, eigenbasis};
 use crate::topology::Topology;
-use std::any::Any;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
-type Slot = Arc<Mutex<Option<Arc<dyn Any + Send + Sync>>>>;
+/// The cache key of a shape's topology.
+#[derive(Debug, Hash, PartialEq, Eq)]
+struct TopologyKey;
 
-/// A thread-safe cache of per-shape results, keyed by name. See the module docs.
-#[derive(Default)]
-pub struct ShapeCache {
-    slots: Mutex<HashMap<String, Slot>>,
+impl CacheKey for TopologyKey {
+    type Value = Topology;
 }
 
-impl std::fmt::Debug for ShapeCache {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let keys: Vec<String> = self
-            .slots
-            .lock()
-            .map(|s| s.keys().cloned().collect())
-            .unwrap_or_default();
-        f.debug_struct("ShapeCache").field("keys", &keys).finish()
-    }
-}
+/// The cache key of a shape's Laplacian of one kind.
+#[derive(Debug, Hash, PartialEq, Eq)]
+struct OperatorKey(LaplacianKind);
 
-impl ShapeCache {
-    /// The value under `key`, computing it with `make` if absent. Concurrent calls
-    /// with the same key compute it once; a failed computation is not cached. A
-    /// value stored under `key` with another type is an error, never a panic.
-    pub fn get_or_try_insert<T, E>(
-        &self,
-        key: &str,
-        make: impl FnOnce() -> Result<T, E>,
-    ) -> Result<Arc<T>, E>
-    where
-        T: Any + Send + Sync,
-        E: From<MatchError>,
-    {
-        let slot = {
-            let mut slots = self.slots.lock().unwrap_or_else(|p| p.into_inner());
-            slots.entry(key.to_string()).or_default().clone()
-        };
-        let mut guard = slot.lock().unwrap_or_else(|p| p.into_inner());
-        if let Some(v) = guard.as_ref() {
-            return v.clone().downcast::<T>().map_err(|_| {
-                E::from(MatchError::Failed {
-                    reason: format!("cache key `{key}` holds a value of another type"),
-                })
-            });
-        }
-        let v = Arc::new(make()?);
-        *guard = Some(v.clone());
-        Ok(v)
-    }
-
-    /// The value under `key`, if present and of type `T`.
-    pub fn get<T: Any + Send + Sync>(&self, key: &str) -> Option<Arc<T>> {
-        let slot = self.slots.lock().ok()?.get(key)?.clone();
-        let guard = slot.lock().ok()?;
-        guard.as_ref()?.clone().downcast::<T>().ok()
-    }
-
-    /// Keys currently held.
-    pub fn keys(&self) -> Vec<String> {
-        let mut k: Vec<String> = self
-            .slots
-            .lock()
-            .map(|s| s.keys().cloned().collect())
-            .unwrap_or_default();
-        k.sort();
-        k
-    }
-
-    /// Drop everything.
-    pub fn clear(&self) {
-        if let Ok(mut s) = self.slots.lock() {
-            s.clear();
-        }
-    }
+impl CacheKey for OperatorKey {
+    type Value = Operator;
 }
 
 /// A shape in a sweep: its name, its mesh and its cache of per-shape results.
@@ -136,13 +77,13 @@ impl Shape {
         }
     }
 
-    /// A per-shape result under `key` in the shape's cache, computed once
-    /// with `make`; a failure names the shape.
-    pub fn cached<T: Any + Send + Sync>(
+    /// The per-shape result under `key`, computed once with `make(&key)`; a
+    /// failure names the shape.
+    pub fn cached<K: CacheKey>(
         &self,
-        key: &str,
-        make: impl FnOnce() -> Result<T, MatchError>,
-    ) -> Result<Arc<T>, MatchError> {
+        key: K,
+        make: impl FnOnce(&K) -> Result<K::Value, MatchError>,
+    ) -> Result<Arc<K::Value>, MatchError> {
         self.cache
             .get_or_try_insert(key, make)
             .map_err(|e| self.blame(e))
@@ -160,14 +101,14 @@ impl Shape {
 
     /// The topology, computed once.
     pub fn topology(&self) -> Result<Arc<Topology>, MatchError> {
-        self.cached("topology", || Ok(Topology::new(&self.mesh)))
+        self.cached(TopologyKey, |_| Ok(Topology::new(&self.mesh)))
     }
 
     /// A Laplacian, computed once.
     pub fn operator(&self, kind: LaplacianKind) -> Result<Arc<Operator>, MatchError> {
         let topo = self.topology()?;
-        self.cached(&format!("laplacian/{}", kind.name()), || {
-            laplacian(&self.mesh, &topo, kind).map_err(MatchError::from)
+        self.cached(OperatorKey(kind), |key| {
+            laplacian(&self.mesh, &topo, key.0).map_err(MatchError::from)
         })
     }
 
@@ -195,44 +136,6 @@ impl Shape {
 mod tests {
     use super::*;
     use crate::shapes;
-    use std::sync::atomic::{AtomicUsize, Ordering};
-
-    #[test]
-    fn cache_computes_once_across_threads() {
-        let cache = ShapeCache::default();
-        let calls = AtomicUsize::new(0);
-        std::thread::scope(|s| {
-            for _ in 0..8 {
-                s.spawn(|| {
-                    let v = cache
-                        .get_or_try_insert("answer", || {
-                            calls.fetch_add(1, Ordering::SeqCst);
-                            std::thread::sleep(std::time::Duration::from_millis(20));
-                            Ok::<_, MatchError>(42u64)
-                        })
-                        .unwrap();
-                    assert_eq!(*v, 42);
-                });
-            }
-        });
-        assert_eq!(calls.load(Ordering::SeqCst), 1);
-        // Wrong type: an error, not a panic.
-        assert!(
-            cache
-                .get_or_try_insert("answer", || Ok::<_, MatchError>(1.0f32))
-                .is_err()
-        );
-        // Failures are not cached.
-        let r: Result<Arc<u8>, MatchError> =
-            cache.get_or_try_insert("f", || Err(MatchError::Failed { reason: "x".into() }));
-        assert!(r.is_err());
-        assert_eq!(
-            *cache
-                .get_or_try_insert("f", || Ok::<_, MatchError>(3u8))
-                .unwrap(),
-            3
-        );
-    }
 
     #[test]
     fn eigenbasis_is_shared_between_requests() {
