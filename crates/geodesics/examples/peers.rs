@@ -86,7 +86,8 @@ fn graphs(repeats: usize, mesh: &TriMesh) {
     let own = Dijkstra::new(mesh, &topo);
     let (own_secs, own_row) = median(repeats, || {
         let mut row = vec![0.0; n];
-        own.distances_until(&[Source::Vertex(0)], &mut row, &[]).unwrap();
+        own.distances_until(&[Source::Vertex(0)], &mut row, &[])
+            .unwrap();
         row
     });
     let g = edge_graph(mesh);

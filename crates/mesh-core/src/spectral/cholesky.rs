@@ -2,9 +2,8 @@
 //!
 //! A thin wrapper over faer's sparse `LL^T` (AMD ordering), letting faer choose
 //! between its simplicial and supernodal variants. On surface meshes it picks the
-//! simplicial one, and rightly: forcing the supernodal variant made the 8-column
-//! solves of the k = 100 eigensolve on TOSCA david0 (52,565 vertices) 5.6 times
-//! slower here (5.10 s against 0.91 s in total).
+//! simplicial one, which solves the eigensolver's blocks faster there (measured
+//! in `docs/performance.md`, "Eigenpairs").
 
 use crate::error::{MeshError, Result};
 use crate::spectral::sparse::SparseMatrix;
