@@ -66,6 +66,13 @@ pub enum BenchError {
         /// The source vertex.
         vertex: u32,
     },
+    /// An invariant of the evaluation broke: a bug, reported rather than
+    /// panicked on.
+    #[error("internal error of the evaluation: {what}")]
+    Internal {
+        /// What broke.
+        what: &'static str,
+    },
     /// A result could not be written as JSON.
     #[error("{}: cannot be written as JSON: {source}", path.display())]
     Json {

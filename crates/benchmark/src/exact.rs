@@ -122,9 +122,8 @@ pub(crate) fn exact_readings(
     let first = match meter.reading(first_terms, None)? {
         Ok(Outcome::Complete(r)) => r,
         Ok(Outcome::Dismissed { .. }) => {
-            // A reading without a bound to beat is never dismissed.
-            return Err(BenchError::Empty {
-                what: "the first reading was dismissed without a bound",
+            return Err(BenchError::Internal {
+                what: "a reading without a bound to beat was dismissed",
             });
         }
         Err(over) => return Ok(Err(over)),

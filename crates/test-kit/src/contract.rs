@@ -52,16 +52,11 @@ pub fn bad_shapes_are_errors(
         Ok(_) => panic!("{name}: {case} was matched"),
         Err(e) => e,
     };
-    for (case, e) in [
-        (
-            "a tetrahedron as Y",
-            refused("a tetrahedron as Y", matcher.correspond(&sphere, &tiny)),
-        ),
-        (
-            "a tetrahedron as X",
-            refused("a tetrahedron as X", matcher.correspond(&tiny, &sphere)),
-        ),
+    for (case, x, y) in [
+        ("a tetrahedron as Y", &sphere, &tiny),
+        ("a tetrahedron as X", &tiny, &sphere),
     ] {
+        let e = refused(case, matcher.correspond(x, y));
         assert!(
             matches!(
                 cause(&e),
@@ -158,12 +153,13 @@ pub fn real_isometry_scores(
     Some(scores)
 }
 
-/// The mean error of method `method` over its scores, and how many there are.
+/// The mean error of method `method` over its scores (NaN if it has none,
+/// so no bound holds), and how many there are.
 pub fn mean_error(scores: &[RealScore], method: usize) -> (f64, usize) {
     let d: Vec<f64> = scores
         .iter()
         .filter(|s| s.method == method)
         .map(|s| s.d)
         .collect();
-    (d.iter().sum::<f64>() / d.len().max(1) as f64, d.len())
+    (d.iter().sum::<f64>() / d.len() as f64, d.len())
 }

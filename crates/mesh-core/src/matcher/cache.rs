@@ -79,20 +79,29 @@ impl ShapeCache {
         Ok(v)
     }
 
-    /// The entry of `key`, created empty if absent.
-    fn entry<K: CacheKey>(&self, key: K) -> Arc<Entry<K>> {
+    /// The bucket `key` falls in: the hash of its type and value.
+    fn bucket_of<K: CacheKey>(key: &K) -> u64 {
         let mut hasher = DefaultHasher::new();
         TypeId::of::<K>().hash(&mut hasher);
         key.hash(&mut hasher);
-        let mut entries = self.entries.lock().unwrap_or_else(|p| p.into_inner());
-        let bucket = entries.entry(hasher.finish()).or_default();
-        let found = bucket.iter().find_map(|(_, e)| {
+        hasher.finish()
+    }
+
+    /// The entry equal to `key` in `bucket`, if any.
+    fn find<K: CacheKey>(bucket: &[AnyEntry], key: &K) -> Option<Arc<Entry<K>>> {
+        bucket.iter().find_map(|(_, e)| {
             e.clone()
                 .downcast::<Entry<K>>()
                 .ok()
-                .filter(|e| e.key == key)
-        });
-        found.unwrap_or_else(|| {
+                .filter(|e| e.key == *key)
+        })
+    }
+
+    /// The entry of `key`, created empty if absent.
+    fn entry<K: CacheKey>(&self, key: K) -> Arc<Entry<K>> {
+        let mut entries = self.entries.lock().unwrap_or_else(|p| p.into_inner());
+        let bucket = entries.entry(Self::bucket_of(&key)).or_default();
+        Self::find(bucket, &key).unwrap_or_else(|| {
             let label = format!("{key:?}");
             let e = Arc::new(Entry {
                 key,
@@ -105,15 +114,12 @@ impl ShapeCache {
 
     /// The value under `key`, if computed.
     pub fn get<K: CacheKey>(&self, key: &K) -> Option<Arc<K::Value>> {
-        let entries = self.entries.lock().ok()?;
-        entries.values().flatten().find_map(|(_, e)| {
-            let e = e.clone().downcast::<Entry<K>>().ok()?;
-            if e.key != *key {
-                return None;
-            }
-            let value = e.value.lock().ok()?;
-            value.clone()
-        })
+        let entry = {
+            let entries = self.entries.lock().ok()?;
+            Self::find(entries.get(&Self::bucket_of(key))?, key)?
+        };
+        let value = entry.value.lock().ok()?;
+        value.clone()
     }
 
     /// The keys held, as their `Debug` forms, sorted.
