@@ -11,6 +11,7 @@
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
+use creatures::{Creature, CreatureParams};
 use geodesics::{Dijkstra, Source};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use mesh_core::knn::NearestNeighbors;
@@ -38,28 +39,69 @@ fn fixed<const K: usize>(flat: &[f64]) -> Vec<[f64; K]> {
         .collect()
 }
 
+/// kiddo's nearest point with the own tree's contract: the lowest index
+/// among points at the same distance. `nearest_n(2)` tells whether the
+/// nearest distance is shared; only then `within` collects every point at it.
+fn kiddo_lowest_index<const K: usize>(tree: &ImmutableKdTree<f64, K>, q: &[f64; K]) -> (u64, f64) {
+    let two = tree.nearest_n::<SquaredEuclidean>(q, std::num::NonZero::new(2).unwrap());
+    let best = two[0];
+    if two.len() < 2 || two[1].distance > best.distance {
+        return (best.item, best.distance);
+    }
+    let tied = tree.within::<SquaredEuclidean>(q, best.distance);
+    let lowest = tied.iter().map(|n| n.item).min().unwrap();
+    (lowest, best.distance)
+}
+
 /// The nearest-neighbour comparison in `K` dimensions: build on `points`,
-/// answer every row of `queries`; returns how many answers differ in
-/// distance.
+/// answer every row of `queries` with the own tree, kiddo's `nearest_one`
+/// (ties go to whichever point its traversal meets first) and kiddo under
+/// the own tree's tie rule; counts the answers that differ from the own
+/// tree's and the queries whose nearest distance is shared.
 fn knn<const K: usize>(label: &str, repeats: usize, points: &[f64], queries: &[f64]) {
+    use rayon::prelude::*;
     let (own_build, own) = median(repeats, || NearestNeighbors::new(points, K));
     let (own_query, own_answers) = median(repeats, || own.nearest_batch(queries));
     let pts = fixed::<K>(points);
     let qs = fixed::<K>(queries);
     let (kiddo_build, tree) = median(repeats, || ImmutableKdTree::<f64, K>::new_from_slice(&pts));
-    let (kiddo_query, kiddo_answers) = median(repeats, || {
-        use rayon::prelude::*;
+    let (one_query, one_answers) = median(repeats, || {
         qs.par_iter()
-            .map(|q| tree.nearest_one::<SquaredEuclidean>(q))
+            .map(|q| {
+                let n = tree.nearest_one::<SquaredEuclidean>(q);
+                (n.item, n.distance)
+            })
             .collect::<Vec<_>>()
     });
-    let differ = own_answers
-        .iter()
-        .zip(&kiddo_answers)
-        .filter(|(a, b)| (a.1 - b.distance).abs() > 1e-9 * (1.0 + b.distance))
+    let (exact_query, exact_answers) = median(repeats, || {
+        qs.par_iter()
+            .map(|q| kiddo_lowest_index(&tree, q))
+            .collect::<Vec<_>>()
+    });
+    let differ = |answers: &[(u64, f64)]| {
+        let index = own_answers
+            .iter()
+            .zip(answers)
+            .filter(|(a, b)| u64::from(a.0) != b.0)
+            .count();
+        let distance = own_answers
+            .iter()
+            .zip(answers)
+            .filter(|(a, b)| (a.1 - b.1).abs() > 1e-9 * (1.0 + b.1))
+            .count();
+        (index, distance)
+    };
+    let tied = qs
+        .par_iter()
+        .filter(|q| {
+            let two = tree.nearest_n::<SquaredEuclidean>(q, std::num::NonZero::new(2).unwrap());
+            two.len() == 2 && two[0].distance == two[1].distance
+        })
         .count();
+    let ((one_index, one_distance), (exact_index, exact_distance)) =
+        (differ(&one_answers), differ(&exact_answers));
     println!(
-        "knn {label}: {} points, {} queries | own build {own_build:.4} s, queries {own_query:.4} s | kiddo build {kiddo_build:.4} s, queries {kiddo_query:.4} s | answers differing {differ}",
+        "knn {label}: {} points, {} queries, {tied} with a shared nearest distance | own build {own_build:.4} s, queries {own_query:.4} s | kiddo build {kiddo_build:.4} s, nearest_one {one_query:.4} s ({one_index} other points, {one_distance} other distances), lowest index {exact_query:.4} s ({exact_index} other points, {exact_distance} other distances)",
         points.len() / K,
         queries.len() / K,
     );
@@ -194,6 +236,22 @@ fn main() {
         out
     };
     knn::<16>("16-D spectral embedding", repeats, &embed(&x), &embed(&y));
+    // 3-D on the default dataset's biped: its vertices reflected through the
+    // centroid across each axis (mesh_core::symmetry's queries).
+    let biped = creatures::build(Creature::Biped, &CreatureParams::default())
+        .unwrap()
+        .null;
+    let points = flat(&biped);
+    let n = biped.n_vertices() as f64;
+    for axis in 0..3 {
+        let plane = biped.positions().iter().map(|p| p[axis]).sum::<f64>() / n;
+        let mut queries = points.clone();
+        for q in queries.chunks_exact_mut(3) {
+            q[axis] = 2.0 * plane - q[axis];
+        }
+        let label = format!("3-D default biped reflected across axis {axis}");
+        knn::<3>(&label, repeats, &points, &queries);
+    }
     graphs(repeats, &x);
     obj_order(repeats, &x);
 }
