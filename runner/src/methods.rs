@@ -25,7 +25,8 @@ pub const DIAGNOSTIC: [&str; 2] = ["x-fail", "x-panic"];
 /// time-out, so the record says so rather than the sweep giving up on it.
 const EXTERNAL_GRACE: Duration = Duration::from_secs(30);
 
-/// A method that fails on every pair: with an error, or by panicking.
+/// A method that fails on every pair: with the error of a method whose
+/// output has no pairs, or by panicking.
 struct Failing {
     panic: bool,
 }
@@ -48,7 +49,7 @@ impl Matcher for Failing {
             panic!("x-panic panics on purpose");
         }
         Err(mesh_core::MatchError::InvalidOutput {
-            reason: "x-fail fails on purpose".into(),
+            defect: mesh_core::OutputDefect::NoPairs,
         })
     }
 }

@@ -115,7 +115,7 @@ fn spectrum_of_the_octahedron() {
     // Too many eigenpairs for 6 vertices: a clear error.
     fails_on_octahedron(
         &["spectrum", "--k", "7"],
-        "7 eigenpairs requested from a mesh of 6 vertices",
+        "mesh too small: 6 vertices, 7 needed for the eigenpairs requested",
     );
 }
 

@@ -265,10 +265,10 @@ fn symmetrize(pos: &mut [Vec3], tolerance: f64) -> Result<(), MeshError> {
         let w = w as usize;
         let off = geometry::dist(cage::mirror(pos[v]), pos[w]);
         if m[w] as usize != v || off > tolerance {
-            return Err(MeshError::NotSymmetric {
-                reason: format!(
-                    "vertex {v}'s mirror image is {off:.3e} from its nearest vertex {w}"
-                ),
+            return Err(MeshError::NoMirrorTwin {
+                vertex: v,
+                nearest: w,
+                gap: off,
             });
         }
     }

@@ -1,7 +1,8 @@
 //! The workspace's own code against the crates the design names or that
 //! exist for the same job, on the project's real queries (docs/architecture.md,
-//! "Dependencies"): the kd-tree against kiddo, Dijkstra and connected
-//! components against petgraph's, the OBJ reader against tobj's vertex order.
+//! "Dependencies"): `mesh_core::knn` against kiddo called directly (the cost
+//! of its run-time dimension), Dijkstra and connected components against
+//! petgraph's, the OBJ reader against tobj's vertex order.
 //!
 //! `cargo run --release -p geodesics --example peers [-- REPEATS]` prints the
 //! median seconds of each over `REPEATS` runs (default 5) and checks that both
@@ -39,25 +40,11 @@ fn fixed<const K: usize>(flat: &[f64]) -> Vec<[f64; K]> {
         .collect()
 }
 
-/// kiddo's nearest point with the own tree's contract: the lowest index
-/// among points at the same distance. `nearest_n(2)` tells whether the
-/// nearest distance is shared; only then `within` collects every point at it.
-fn kiddo_lowest_index<const K: usize>(tree: &ImmutableKdTree<f64, K>, q: &[f64; K]) -> (u64, f64) {
-    let two = tree.nearest_n::<SquaredEuclidean>(q, std::num::NonZero::new(2).unwrap());
-    let best = two[0];
-    if two.len() < 2 || two[1].distance > best.distance {
-        return (best.item, best.distance);
-    }
-    let tied = tree.within::<SquaredEuclidean>(q, best.distance);
-    let lowest = tied.iter().map(|n| n.item).min().unwrap();
-    (lowest, best.distance)
-}
-
 /// The nearest-neighbour comparison in `K` dimensions: build on `points`,
-/// answer every row of `queries` with the own tree, kiddo's `nearest_one`
-/// (ties go to whichever point its traversal meets first) and kiddo under
-/// the own tree's tie rule; counts the answers that differ from the own
-/// tree's and the queries whose nearest distance is shared.
+/// answer every row of `queries` with `mesh_core::knn` (kiddo's tree behind
+/// a run-time dimension, non-finite input screened) and with kiddo called
+/// directly; counts the answers that differ and the queries whose nearest
+/// distance is shared (where either may report another of the tied points).
 fn knn<const K: usize>(label: &str, repeats: usize, points: &[f64], queries: &[f64]) {
     use rayon::prelude::*;
     let (own_build, own) = median(repeats, || NearestNeighbors::new(points, K));
@@ -65,32 +52,14 @@ fn knn<const K: usize>(label: &str, repeats: usize, points: &[f64], queries: &[f
     let pts = fixed::<K>(points);
     let qs = fixed::<K>(queries);
     let (kiddo_build, tree) = median(repeats, || ImmutableKdTree::<f64, K>::new_from_slice(&pts));
-    let (one_query, one_answers) = median(repeats, || {
+    let (kiddo_query, kiddo_answers) = median(repeats, || {
         qs.par_iter()
-            .map(|q| {
-                let n = tree.nearest_one::<SquaredEuclidean>(q);
-                (n.item, n.distance)
-            })
+            .map(|q| tree.nearest_one::<SquaredEuclidean>(q))
             .collect::<Vec<_>>()
     });
-    let (exact_query, exact_answers) = median(repeats, || {
-        qs.par_iter()
-            .map(|q| kiddo_lowest_index(&tree, q))
-            .collect::<Vec<_>>()
-    });
-    let differ = |answers: &[(u64, f64)]| {
-        let index = own_answers
-            .iter()
-            .zip(answers)
-            .filter(|(a, b)| u64::from(a.0) != b.0)
-            .count();
-        let distance = own_answers
-            .iter()
-            .zip(answers)
-            .filter(|(a, b)| (a.1 - b.1).abs() > 1e-9 * (1.0 + b.1))
-            .count();
-        (index, distance)
-    };
+    let pairs = || own_answers.iter().zip(&kiddo_answers);
+    let other_points = pairs().filter(|(a, b)| u64::from(a.0) != b.item).count();
+    let other_distances = pairs().filter(|(a, b)| a.1 != b.distance).count();
     let tied = qs
         .par_iter()
         .filter(|q| {
@@ -98,10 +67,8 @@ fn knn<const K: usize>(label: &str, repeats: usize, points: &[f64], queries: &[f
             two.len() == 2 && two[0].distance == two[1].distance
         })
         .count();
-    let ((one_index, one_distance), (exact_index, exact_distance)) =
-        (differ(&one_answers), differ(&exact_answers));
     println!(
-        "knn {label}: {} points, {} queries, {tied} with a shared nearest distance | own build {own_build:.4} s, queries {own_query:.4} s | kiddo build {kiddo_build:.4} s, nearest_one {one_query:.4} s ({one_index} other points, {one_distance} other distances), lowest index {exact_query:.4} s ({exact_index} other points, {exact_distance} other distances)",
+        "knn {label}: {} points, {} queries, {tied} with a shared nearest distance | mesh_core::knn build {own_build:.4} s, queries {own_query:.4} s | kiddo build {kiddo_build:.4} s, queries {kiddo_query:.4} s | {other_points} other points, {other_distances} other distances",
         points.len() / K,
         queries.len() / K,
     );

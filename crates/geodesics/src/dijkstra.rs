@@ -34,7 +34,9 @@ pub(crate) fn start_front(
     let n = mesh.n_vertices();
     if out.len() != n {
         return Err(MeshError::SizeMismatch {
-            reason: format!("output of length {} for {n} vertices", out.len()),
+            what: "output entries",
+            found: out.len(),
+            expected: n,
         });
     }
     out.fill(f64::INFINITY);

@@ -247,9 +247,18 @@ impl HeatMethod {
     pub fn distances_batch(&self, sources: &[&[Source]], out: &mut [&mut [f64]]) -> Result<()> {
         let n = self.n_vertices();
         let k = sources.len();
-        if out.len() != k || out.iter().any(|o| o.len() != n) {
+        if out.len() != k {
             return Err(MeshError::SizeMismatch {
-                reason: format!("{} output rows for {k} fields of {n} vertices", out.len()),
+                what: "output rows",
+                found: out.len(),
+                expected: k,
+            });
+        }
+        if let Some(row) = out.iter().find(|o| o.len() != n) {
+            return Err(MeshError::SizeMismatch {
+                what: "entries in an output row",
+                found: row.len(),
+                expected: n,
             });
         }
         // Each source as weights on vertices: 1 on a vertex, the barycentric

@@ -47,12 +47,32 @@ pub enum MeshError {
         /// The validation error.
         source: Box<MeshError>,
     },
-    /// The mesh has no vertices or no faces, or too few for the operation.
-    #[error("mesh too small: {reason}")]
-    TooSmall {
-        /// What was needed.
-        reason: String,
+    /// The mesh has no vertices or no faces.
+    #[error("the mesh has no {what}")]
+    Empty {
+        /// "vertices" or "faces".
+        what: &'static str,
     },
+    /// The mesh has fewer vertices than an operation needs.
+    #[error("mesh too small: {vertices} vertices, {needed} needed for {purpose}")]
+    TooSmall {
+        /// The mesh's (or operator's) vertex count.
+        vertices: usize,
+        /// How many the operation needs.
+        needed: usize,
+        /// The operation ("the eigenpairs requested", "the Krylov basis").
+        purpose: &'static str,
+    },
+    /// More vertices than a `u32` index addresses.
+    #[error("{vertices} vertices exceed the u32 index range")]
+    TooManyVertices {
+        /// The vertex count.
+        vertices: usize,
+    },
+    /// At least half the edges have zero length, so a kernel width relative
+    /// to the median edge does not exist.
+    #[error("the median edge length is zero")]
+    ZeroMedianEdge,
     /// A vertex coordinate is NaN or infinite.
     #[error("vertex {vertex} has a non-finite coordinate")]
     NonFinite {
@@ -89,12 +109,6 @@ pub enum MeshError {
         /// The vertex.
         vertex: usize,
     },
-    /// The mesh is not a 2-manifold where the operation needs one.
-    #[error("mesh is not manifold: {reason}")]
-    NonManifold {
-        /// Where and why.
-        reason: String,
-    },
     /// A parameter is out of its valid range.
     #[error("invalid parameter `{name}`: {reason}")]
     InvalidParameter {
@@ -117,17 +131,49 @@ pub enum MeshError {
         /// Largest residual reached.
         residual: f64,
     },
-    /// The shape is not mirror-symmetric enough for an extrinsic symmetry map.
-    #[error("shape is not mirror-symmetric: {reason}")]
+    /// No mirror plane maps enough vertices to an exact twin for an
+    /// extrinsic symmetry map.
+    #[error(
+        "shape is not mirror-symmetric: the best plane (axis {axis}) maps {:.1}% of the vertices to an exact twin, below {:.1}%",
+        100.0 * twins, 100.0 * needed
+    )]
     NotSymmetric {
-        /// The measured quality.
-        reason: String,
+        /// The best plane's axis (0, 1 or 2).
+        axis: usize,
+        /// The fraction of vertices in 2-cycles or fixed points.
+        twins: f64,
+        /// The fraction needed.
+        needed: f64,
+    },
+    /// Pairing each vertex with the nearest to its mirror image is not an
+    /// involution within the tolerance (the positions are not nearly
+    /// symmetric).
+    #[error(
+        "vertex {vertex}'s mirror image is {gap:.3e} from its nearest vertex {nearest}, which is not its twin"
+    )]
+    NoMirrorTwin {
+        /// The vertex.
+        vertex: usize,
+        /// The vertex nearest to its mirror image.
+        nearest: usize,
+        /// The distance between the two.
+        gap: f64,
     },
     /// Two objects that must agree in size do not.
-    #[error("size mismatch: {reason}")]
+    #[error("size mismatch: {found} {what} for {expected}")]
     SizeMismatch {
-        /// What disagreed.
-        reason: String,
+        /// What is counted ("positions", "output rows").
+        what: &'static str,
+        /// How many there are.
+        found: usize,
+        /// How many there must be.
+        expected: usize,
+    },
+    /// Two matrices that must share a sparsity pattern do not.
+    #[error("{what} needs two matrices of one sparsity pattern")]
+    PatternMismatch {
+        /// The operation.
+        what: &'static str,
     },
 }
 

@@ -1,58 +1,119 @@
-//! Nearest-neighbour search in low-dimensional spaces: a kd-tree for 3-D points
-//! and spectral embeddings of a few dimensions, and brute force above
-//! [`KD_TREE_MAX_DIM`] dimensions where a kd-tree no longer prunes.
+//! Nearest-neighbour search in low-dimensional spaces: kiddo's immutable
+//! kd-tree for 3-D points and spectral embeddings of up to
+//! [`KD_TREE_MAX_DIM`] dimensions, brute force above, where a kd-tree no
+//! longer prunes.
 //!
-//! Points are rows of a flat row-major array (`n * dim` values). Build is
-//! `O(n log n)`; a query visits `O(log n)` leaves on well-spread data.
+//! Points are rows of a flat row-major array (`n * dim` values); the
+//! dimension is chosen at run time and dispatched to a tree of that
+//! compile-time dimension. Build is `O(n log n)`; a query visits `O(log n)`
+//! leaves on well-spread data. Points with a non-finite coordinate are
+//! never reported, and a non-finite query has no neighbour. Among points at
+//! the same distance the tree reports whichever its traversal meets first;
+//! brute force, the lowest index. kiddo against the kd-tree written here
+//! before is measured in docs/performance.md ("Peers").
 
+use kiddo::SquaredEuclidean;
+use kiddo::immutable::float::kdtree::ImmutableKdTree;
 use rayon::prelude::*;
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+use std::fmt;
+use std::num::NonZero;
+use std::sync::Arc;
 
 /// Above this many dimensions [`NearestNeighbors`] searches by brute force.
 pub const KD_TREE_MAX_DIM: usize = 16;
 
-const LEAF: usize = 12;
+/// Points per kiddo leaf (kiddo's default).
+const BUCKET: usize = 32;
 
-#[derive(Clone, Debug)]
-enum Node {
-    Leaf {
-        start: u32,
-        end: u32,
-    },
-    Split {
-        dim: u16,
-        value: f64,
-        left: u32,
-        right: u32,
-    },
+/// A kd-tree over the finite points in one compile-time dimension; items
+/// are positions in that finite subset.
+trait Tree: Send + Sync {
+    /// The nearest item and its squared distance.
+    fn nearest(&self, q: &[f64]) -> (u32, f64);
+    /// The `n` nearest items, nearest first.
+    fn nearest_n(&self, q: &[f64], n: NonZero<usize>) -> Vec<(u32, f64)>;
 }
 
-/// A max-heap entry ordered by squared distance.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Cand(f64, u32);
-impl Eq for Cand {}
-impl PartialOrd for Cand {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
+struct Fixed<const K: usize>(ImmutableKdTree<f64, u32, K, BUCKET>);
+
+impl<const K: usize> Fixed<K> {
+    fn build(points: &[f64]) -> Self {
+        let rows: Vec<[f64; K]> = points
+            .chunks_exact(K)
+            .map(|row| std::array::from_fn(|d| row[d]))
+            .collect();
+        Self(ImmutableKdTree::new_from_slice(&rows))
+    }
+
+    fn point(q: &[f64]) -> [f64; K] {
+        std::array::from_fn(|d| q[d])
     }
 }
-impl Ord for Cand {
-    fn cmp(&self, o: &Self) -> Ordering {
-        self.0.total_cmp(&o.0).then(self.1.cmp(&o.1))
+
+impl<const K: usize> Tree for Fixed<K> {
+    fn nearest(&self, q: &[f64]) -> (u32, f64) {
+        let found = self.0.nearest_one::<SquaredEuclidean>(&Self::point(q));
+        (found.item, found.distance)
     }
+
+    fn nearest_n(&self, q: &[f64], n: NonZero<usize>) -> Vec<(u32, f64)> {
+        self.0
+            .nearest_n::<SquaredEuclidean>(&Self::point(q), n)
+            .into_iter()
+            .map(|found| (found.item, found.distance))
+            .collect()
+    }
+}
+
+/// The tree for `dim`-dimensional rows, or `None` above
+/// [`KD_TREE_MAX_DIM`].
+fn tree_for(points: &[f64], dim: usize) -> Option<Arc<dyn Tree>> {
+    macro_rules! dispatch {
+        ($($k:literal)*) => {
+            match dim {
+                $($k => Some(Arc::new(Fixed::<$k>::build(points)) as Arc<dyn Tree>),)*
+                _ => None,
+            }
+        };
+    }
+    dispatch!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+}
+
+/// How the points are searched.
+#[derive(Clone)]
+enum Search {
+    /// Every point (all of them, non-finite ones included) in turn.
+    Brute(Vec<f64>),
+    /// A kd-tree over the finite points, with each one's original index.
+    Tree { tree: Arc<dyn Tree>, ids: Vec<u32> },
 }
 
 /// Nearest-neighbour index over a fixed point set.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct NearestNeighbors {
     dim: usize,
-    /// Points reordered so that every leaf is contiguous.
-    points: Vec<f64>,
-    /// Original index of every reordered point.
-    ids: Vec<u32>,
-    /// Empty for brute force.
-    nodes: Vec<Node>,
+    len: usize,
+    search: Search,
+}
+
+impl fmt::Debug for NearestNeighbors {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let search = match self.search {
+            Search::Brute(_) => "brute force",
+            Search::Tree { .. } => "kd-tree",
+        };
+        f.debug_struct("NearestNeighbors")
+            .field("dim", &self.dim)
+            .field("len", &self.len)
+            .field("search", &search)
+            .finish()
+    }
+}
+
+/// Orders `(index, squared distance)` by distance, then index.
+fn by_distance(a: &(u32, f64), b: &(u32, f64)) -> Ordering {
+    a.1.total_cmp(&b.1).then(a.0.cmp(&b.0))
 }
 
 impl NearestNeighbors {
@@ -64,21 +125,24 @@ impl NearestNeighbors {
             dim > 0 && points.len().is_multiple_of(dim),
             "points must hold whole rows"
         );
-        let n = points.len() / dim;
-        let mut ids: Vec<u32> = (0..n as u32).collect();
-        let mut nodes = Vec::new();
-        if dim <= KD_TREE_MAX_DIM && n > LEAF {
-            build(points, dim, &mut ids, 0, &mut nodes);
-        }
-        let mut reordered = Vec::with_capacity(points.len());
-        for &i in &ids {
-            reordered.extend_from_slice(&points[i as usize * dim..(i as usize + 1) * dim]);
-        }
+        let len = points.len() / dim;
+        let finite_rows = || {
+            points
+                .chunks_exact(dim)
+                .enumerate()
+                .filter(|(_, row)| row.iter().all(|c| c.is_finite()))
+        };
+        let ids: Vec<u32> = finite_rows().map(|(i, _)| i as u32).collect();
+        let search = if ids.len() == len {
+            tree_for(points, dim).map(|tree| Search::Tree { tree, ids })
+        } else {
+            let finite: Vec<f64> = finite_rows().flat_map(|(_, row)| row).copied().collect();
+            tree_for(&finite, dim).map(|tree| Search::Tree { tree, ids })
+        };
         Self {
             dim,
-            points: reordered,
-            ids,
-            nodes,
+            len,
+            search: search.unwrap_or_else(|| Search::Brute(points.to_vec())),
         }
     }
 
@@ -95,40 +159,67 @@ impl NearestNeighbors {
 
     /// Number of points.
     pub fn len(&self) -> usize {
-        self.ids.len()
+        self.len
     }
 
     /// Whether the index holds no points.
     pub fn is_empty(&self) -> bool {
-        self.ids.is_empty()
+        self.len == 0
     }
 
-    /// The nearest point to `q`: `(index, squared distance)`, or `None` if empty.
+    /// The nearest point to `q`: `(index, squared distance)`, or `None` if no
+    /// point is at a finite distance.
     pub fn nearest(&self, q: &[f64]) -> Option<(u32, f64)> {
         assert_eq!(q.len(), self.dim, "query dimension");
-        // The same visit as `knn(q, 1)` (so the same answer, ties included),
-        // without its heap.
-        let mut best = Best(f64::INFINITY, u32::MAX);
-        self.visit(q, &mut best);
-        (best.1 != u32::MAX).then(|| (self.ids[best.1 as usize], best.0))
+        match &self.search {
+            Search::Brute(points) => {
+                let mut best: Option<(u32, f64)> = None;
+                for (i, d) in self.distances(points, q) {
+                    if best.is_none_or(|(_, b)| d < b) {
+                        best = Some((i, d));
+                    }
+                }
+                best
+            }
+            Search::Tree { tree, ids } => {
+                if ids.is_empty() || !q.iter().all(|c| c.is_finite()) {
+                    return None;
+                }
+                let (item, d) = tree.nearest(q);
+                d.is_finite().then(|| (ids[item as usize], d))
+            }
+        }
     }
 
-    /// The `k` nearest points to `q`, nearest first, as `(index, squared distance)`.
+    /// The `k` nearest points to `q`, nearest first (then by index), as
+    /// `(index, squared distance)`.
     pub fn knn(&self, q: &[f64], k: usize) -> Vec<(u32, f64)> {
         assert_eq!(q.len(), self.dim, "query dimension");
-        let heap: BinaryHeap<Cand> = BinaryHeap::with_capacity(k + 1);
-        if k == 0 || self.ids.is_empty() {
+        let Some(k) = NonZero::new(k) else {
             return Vec::new();
-        }
-        let mut found = KBest { k, heap };
-        self.visit(q, &mut found);
-        let mut out: Vec<(u32, f64)> = found
-            .heap
-            .into_iter()
-            .map(|c| (self.ids[c.1 as usize], c.0))
-            .collect();
-        out.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-        out
+        };
+        let mut found: Vec<(u32, f64)> = match &self.search {
+            Search::Brute(points) => {
+                let mut all: Vec<(u32, f64)> = self.distances(points, q).collect();
+                if all.len() > k.get() {
+                    all.select_nth_unstable_by(k.get() - 1, by_distance);
+                    all.truncate(k.get());
+                }
+                all
+            }
+            Search::Tree { tree, ids } => {
+                if ids.is_empty() || !q.iter().all(|c| c.is_finite()) {
+                    return Vec::new();
+                }
+                tree.nearest_n(q, k)
+                    .into_iter()
+                    .filter(|(_, d)| d.is_finite())
+                    .map(|(item, d)| (ids[item as usize], d))
+                    .collect()
+            }
+        };
+        found.sort_by(by_distance);
+        found
     }
 
     /// [`NearestNeighbors::knn`] for many queries (row-major), in parallel.
@@ -139,7 +230,8 @@ impl NearestNeighbors {
             .collect()
     }
 
-    /// Nearest point of every query (row-major), in parallel.
+    /// Nearest point of every query (row-major), in parallel; `(u32::MAX,
+    /// inf)` for a query with none.
     pub fn nearest_batch(&self, queries: &[f64]) -> Vec<(u32, f64)> {
         queries
             .par_chunks(self.dim)
@@ -147,142 +239,21 @@ impl NearestNeighbors {
             .collect()
     }
 
-    /// Offer every point near `q` to `found`: the whole set by brute force,
-    /// or the kd-tree's leaves, a far side only while it may hold a point
-    /// nearer than `found`'s bound.
-    fn visit(&self, q: &[f64], found: &mut impl Found) {
-        if self.nodes.is_empty() {
-            self.scan(q, 0, self.ids.len(), found);
-        } else if !self.ids.is_empty() {
-            self.search(0, q, found);
-        }
+    /// Every point's index and squared distance to `q`, the finite ones only.
+    fn distances<'a>(
+        &self,
+        points: &'a [f64],
+        q: &'a [f64],
+    ) -> impl Iterator<Item = (u32, f64)> + 'a {
+        points
+            .chunks_exact(self.dim)
+            .enumerate()
+            .map(move |(i, p)| {
+                let d: f64 = p.iter().zip(q).map(|(a, b)| (a - b) * (a - b)).sum();
+                (i as u32, d)
+            })
+            .filter(|(_, d)| d.is_finite())
     }
-
-    fn scan(&self, q: &[f64], start: usize, end: usize, found: &mut impl Found) {
-        for i in start..end {
-            let p = &self.points[i * self.dim..(i + 1) * self.dim];
-            let d: f64 = p.iter().zip(q).map(|(a, b)| (a - b) * (a - b)).sum();
-            if d.is_finite() {
-                found.offer(d, i as u32);
-            }
-        }
-    }
-
-    fn search(&self, node: usize, q: &[f64], found: &mut impl Found) {
-        match self.nodes[node] {
-            Node::Leaf { start, end } => self.scan(q, start as usize, end as usize, found),
-            Node::Split {
-                dim,
-                value,
-                left,
-                right,
-            } => {
-                let diff = q[dim as usize] - value;
-                let (near, far) = if diff < 0.0 {
-                    (left, right)
-                } else {
-                    (right, left)
-                };
-                self.search(near as usize, q, found);
-                if diff * diff < found.bound() {
-                    self.search(far as usize, q, found);
-                }
-            }
-        }
-    }
-}
-
-/// What a search collects: it is offered points (squared distance, position
-/// in the reordered set) and bounds the distance still worth visiting.
-trait Found {
-    fn offer(&mut self, d: f64, i: u32);
-    fn bound(&self) -> f64;
-}
-
-/// The `k` nearest so far, in a max-heap.
-struct KBest {
-    k: usize,
-    heap: BinaryHeap<Cand>,
-}
-
-impl Found for KBest {
-    fn offer(&mut self, d: f64, i: u32) {
-        if self.heap.len() < self.k {
-            self.heap.push(Cand(d, i));
-        } else if let Some(top) = self.heap.peek()
-            && d < top.0
-        {
-            self.heap.pop();
-            self.heap.push(Cand(d, i));
-        }
-    }
-
-    fn bound(&self) -> f64 {
-        if self.heap.len() < self.k {
-            f64::INFINITY
-        } else {
-            self.heap.peek().map_or(f64::INFINITY, |c| c.0)
-        }
-    }
-}
-
-/// The nearest so far (`u32::MAX` for none yet).
-struct Best(f64, u32);
-
-impl Found for Best {
-    fn offer(&mut self, d: f64, i: u32) {
-        if self.1 == u32::MAX || d < self.0 {
-            *self = Best(d, i);
-        }
-    }
-
-    fn bound(&self) -> f64 {
-        self.0
-    }
-}
-
-/// Build the subtree over `ids[..]` whose first element sits at `offset` in the
-/// final order; returns its node index.
-fn build(points: &[f64], dim: usize, ids: &mut [u32], offset: usize, nodes: &mut Vec<Node>) -> u32 {
-    let me = nodes.len() as u32;
-    if ids.len() <= LEAF {
-        nodes.push(Node::Leaf {
-            start: offset as u32,
-            end: (offset + ids.len()) as u32,
-        });
-        return me;
-    }
-    // Split the dimension of largest spread at the median.
-    let coord = |i: u32, d: usize| points[i as usize * dim + d];
-    let mut best = (0usize, -1.0f64);
-    for d in 0..dim {
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for &i in ids.iter() {
-            let c = coord(i, d);
-            if c.is_finite() {
-                lo = lo.min(c);
-                hi = hi.max(c);
-            }
-        }
-        if hi - lo > best.1 {
-            best = (d, hi - lo);
-        }
-    }
-    let d = best.0;
-    let mid = ids.len() / 2;
-    ids.select_nth_unstable_by(mid, |&a, &b| coord(a, d).total_cmp(&coord(b, d)));
-    let value = coord(ids[mid], d);
-    nodes.push(Node::Leaf { start: 0, end: 0 });
-    let (l, r) = ids.split_at_mut(mid);
-    let left = build(points, dim, l, offset, nodes);
-    let right = build(points, dim, r, offset + mid, nodes);
-    nodes[me as usize] = Node::Split {
-        dim: d as u16,
-        value,
-        left,
-        right,
-    };
-    me
 }
 
 #[cfg(test)]
@@ -327,16 +298,78 @@ mod tests {
     }
 
     #[test]
-    fn nearest_breaks_ties_as_knn_does() {
-        // A grid has many equidistant points; both searches pick the same.
+    fn ties_on_a_grid_give_a_nearest_point() {
+        // A grid has many equidistant points: `nearest` reports one at the
+        // least distance, `knn` the tied ones in index order.
         let pts: Vec<f64> = (0..400)
             .flat_map(|i| [(i % 20) as f64, (i / 20) as f64])
             .collect();
         let tree = NearestNeighbors::new(&pts, 2);
         for q in pseudo_random(2 * 300, 5).chunks(2) {
             let q = [(q[0] * 40.0).round() / 2.0, (q[1] * 40.0).round() / 2.0];
-            assert_eq!(tree.nearest(&q), tree.knn(&q, 1).first().copied(), "{q:?}");
+            let d2 = |i: u32| {
+                let p = &pts[2 * i as usize..2 * i as usize + 2];
+                (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)
+            };
+            let least = (0..400).map(d2).fold(f64::INFINITY, f64::min);
+            let (i, d) = tree.nearest(&q).unwrap();
+            assert_eq!((d, d2(i)), (least, least), "{q:?}");
+            let four = tree.knn(&q, 4);
+            assert!(
+                four.windows(2).all(|w| by_distance(&w[0], &w[1]).is_lt()),
+                "{four:?}"
+            );
+            assert_eq!(four[0].1, least, "{q:?}");
         }
+    }
+
+    #[test]
+    fn non_finite_points_and_queries_are_never_nearest() {
+        for dim in [3, 20] {
+            let mut pts = pseudo_random(50 * dim, 3);
+            pts[0] = f64::NAN;
+            pts[dim] = f64::INFINITY;
+            let tree = NearestNeighbors::new(&pts, dim);
+            assert_eq!(tree.len(), 50);
+            // Queries at points 0 and 1 find neither.
+            let at = |i: usize| pts[i * dim..(i + 1) * dim].to_vec();
+            let mut q0 = at(0);
+            q0[0] = 0.5;
+            assert!(tree.nearest(&q0).unwrap().0 > 1, "dim {dim}");
+            assert!(
+                tree.knn(&at(2), 50).iter().all(|&(i, _)| i > 1),
+                "dim {dim}"
+            );
+            assert_eq!(tree.knn(&at(2), 50).len(), 48, "dim {dim}");
+            let mut bad = at(2);
+            bad[1] = f64::NAN;
+            assert!(tree.nearest(&bad).is_none(), "dim {dim}");
+            assert!(tree.knn(&bad, 3).is_empty(), "dim {dim}");
+        }
+        let all_bad = NearestNeighbors::new(&[f64::NAN; 9], 3);
+        assert!(all_bad.nearest(&[0.0; 3]).is_none());
+    }
+
+    #[test]
+    fn repeated_points_are_found() {
+        // 500 copies of two points: every query finds one at distance 0.
+        let pts: Vec<f64> = (0..1000)
+            .flat_map(|i| {
+                if i % 2 == 0 {
+                    [1.0, 2.0, 3.0]
+                } else {
+                    [1.0, 2.0, 4.0]
+                }
+            })
+            .collect();
+        let tree = NearestNeighbors::new(&pts, 3);
+        let (i, d) = tree.nearest(&[1.0, 2.0, 4.0]).unwrap();
+        assert_eq!((i % 2, d), (1, 0.0));
+        let near = tree.knn(&[1.0, 2.0, 3.0], 10);
+        assert!(
+            near.iter().all(|&(i, d)| i % 2 == 0 && d == 0.0),
+            "{near:?}"
+        );
     }
 
     #[test]

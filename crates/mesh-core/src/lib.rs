@@ -20,7 +20,7 @@
 //! - [`remesh`]: decimation by edge collapse with tangential relaxation, and
 //!   closest-point projection onto a surface.
 //! - [`sampling`] (farthest point sampling over any [`sampling::DistanceField`]),
-//!   [`knn`] (kd-tree and brute-force nearest neighbours), [`symmetry`] (mirror
+//!   [`knn`] (nearest neighbours: kiddo's kd-tree, brute force), [`symmetry`] (mirror
 //!   maps with a quality report).
 //! - [`matcher`]: the [`Matcher`] trait, [`Correspondence`] and [`SurfacePoint`],
 //!   and the per-shape [`Shape`] cache through which methods and pairs share work.
@@ -46,7 +46,8 @@ pub mod topology;
 pub use error::{MeshError, Result};
 pub use ids::{FaceId, VertexId};
 pub use matcher::{
-    CacheKey, Correspondence, Density, KeyF64, MatchError, Matcher, Shape, ShapeCache, SurfacePoint,
+    CacheKey, Correspondence, Density, KeyF64, MatchError, Matcher, OutputDefect, Shape,
+    ShapeCache, SurfacePoint,
 };
 pub use mesh::TriMesh;
 pub use spectral::{Eigenbasis, LaplacianKind, Operator, SpectrumParams};

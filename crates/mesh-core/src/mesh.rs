@@ -21,18 +21,14 @@ impl TriMesh {
     /// range, every coordinate finite and that no face repeats a vertex.
     pub fn new(positions: Vec<Vec3>, faces: Vec<[u32; 3]>) -> Result<Self> {
         if positions.is_empty() {
-            return Err(MeshError::TooSmall {
-                reason: "the mesh has no vertices".into(),
-            });
+            return Err(MeshError::Empty { what: "vertices" });
         }
         if faces.is_empty() {
-            return Err(MeshError::TooSmall {
-                reason: "the mesh has no faces".into(),
-            });
+            return Err(MeshError::Empty { what: "faces" });
         }
         if positions.len() > u32::MAX as usize {
-            return Err(MeshError::TooSmall {
-                reason: format!("{} vertices exceed the u32 index range", positions.len()),
+            return Err(MeshError::TooManyVertices {
+                vertices: positions.len(),
             });
         }
         if let Some(v) = positions
@@ -120,11 +116,9 @@ impl TriMesh {
     pub fn with_positions(&self, positions: Vec<Vec3>) -> Result<Self> {
         if positions.len() != self.positions.len() {
             return Err(MeshError::SizeMismatch {
-                reason: format!(
-                    "{} positions given for a mesh of {} vertices",
-                    positions.len(),
-                    self.positions.len()
-                ),
+                what: "positions",
+                found: positions.len(),
+                expected: self.positions.len(),
             });
         }
         if let Some(v) = positions
@@ -145,7 +139,9 @@ impl TriMesh {
         let n = self.n_vertices();
         if order.len() != n {
             return Err(MeshError::SizeMismatch {
-                reason: format!("permutation of length {} for {} vertices", order.len(), n),
+                what: "permutation entries",
+                found: order.len(),
+                expected: n,
             });
         }
         let mut inverse = vec![u32::MAX; n];
@@ -326,11 +322,11 @@ mod tests {
         ));
         assert!(matches!(
             TriMesh::new(p, vec![]),
-            Err(MeshError::TooSmall { .. })
+            Err(MeshError::Empty { what: "faces" })
         ));
         assert!(matches!(
             TriMesh::new(vec![], vec![]),
-            Err(MeshError::TooSmall { .. })
+            Err(MeshError::Empty { what: "vertices" })
         ));
     }
 

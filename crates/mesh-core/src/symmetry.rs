@@ -116,31 +116,22 @@ pub fn mirror_map(mesh: &TriMesh, axis: Option<Axis>, min_involution: f64) -> Re
     let topo = Topology::new(mesh);
     let tree = NearestNeighbors::from_points3(mesh.positions());
     let h = crate::mesh::mean_edge_length(mesh.positions(), &topo.edges);
-    let axes = match axis {
-        Some(a) => vec![a],
-        None => vec![Axis::X, Axis::Y, Axis::Z],
+    let (first, others) = match axis {
+        Some(a) => (a, &[][..]),
+        None => (Axis::X, &[Axis::Y, Axis::Z][..]),
     };
-    let mut best: Option<MirrorMap> = None;
-    for a in axes {
+    let mut best = map_about(mesh, &topo, &tree, first, h);
+    for &a in others {
         let m = map_about(mesh, &topo, &tree, a, h);
-        if best
-            .as_ref()
-            .is_none_or(|b| m.report.involution_fraction > b.report.involution_fraction)
-        {
-            best = Some(m);
+        if m.report.involution_fraction > best.report.involution_fraction {
+            best = m;
         }
     }
-    let best = best.ok_or_else(|| MeshError::NotSymmetric {
-        reason: "no axis given".into(),
-    })?;
     if best.report.involution_fraction < min_involution {
         return Err(MeshError::NotSymmetric {
-            reason: format!(
-                "best plane (axis {:?}) maps only {:.1}% of the vertices to an exact twin, below {:.1}%",
-                best.report.axis,
-                100.0 * best.report.involution_fraction,
-                100.0 * min_involution
-            ),
+            axis: best.report.axis.index(),
+            twins: best.report.involution_fraction,
+            needed: min_involution,
         });
     }
     Ok(best)

@@ -21,6 +21,28 @@ pub enum SurfacePoint {
     },
 }
 
+/// Why a correspondence as a whole is unusable.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum OutputDefect {
+    /// It has no pairs.
+    #[error("no pairs")]
+    NoPairs,
+    /// A dense correspondence without one pair per vertex of Y.
+    #[error("dense correspondence has {pairs} pairs for {vertices} vertices")]
+    DenseCount {
+        /// Its pairs.
+        pairs: usize,
+        /// Y's vertices.
+        vertices: usize,
+    },
+    /// A dense pair out of Y's vertex order.
+    #[error("dense pair {pair} does not start at vertex {pair} of Y")]
+    DenseOrder {
+        /// The pair (and the vertex it should start at).
+        pair: usize,
+    },
+}
+
 /// Why a [`SurfacePoint`] is not a point of a mesh.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PointProblem {
@@ -173,23 +195,22 @@ impl Correspondence {
     pub fn validate(&self, y: &TriMesh, x: &TriMesh) -> Result<(), MatchError> {
         if self.pairs.is_empty() {
             return Err(MatchError::InvalidOutput {
-                reason: "no pairs".into(),
+                defect: OutputDefect::NoPairs,
             });
         }
         if self.density == Density::Dense {
             if self.pairs.len() != y.n_vertices() {
                 return Err(MatchError::InvalidOutput {
-                    reason: format!(
-                        "dense correspondence has {} pairs for {} vertices",
-                        self.pairs.len(),
-                        y.n_vertices()
-                    ),
+                    defect: OutputDefect::DenseCount {
+                        pairs: self.pairs.len(),
+                        vertices: y.n_vertices(),
+                    },
                 });
             }
             for (i, (p, _)) in self.pairs.iter().enumerate() {
                 if *p != SurfacePoint::Vertex(VertexId(i as u32)) {
                     return Err(MatchError::InvalidOutput {
-                        reason: format!("dense pair {i} does not start at vertex {i} of Y"),
+                        defect: OutputDefect::DenseOrder { pair: i },
                     });
                 }
             }
@@ -232,12 +253,37 @@ mod tests {
         let c = Correspondence::dense(&[0, 1, 2, 3]);
         assert!(c.validate(&m, &m).is_ok());
         assert_eq!(c.vertex_map(&m), Some(vec![0, 1, 2, 3]));
-        assert!(Correspondence::dense(&[0, 1, 2]).validate(&m, &m).is_err());
-        assert!(
-            Correspondence::dense(&[0, 1, 2, 9])
-                .validate(&m, &m)
-                .is_err()
-        );
+        assert!(matches!(
+            Correspondence::dense(&[0, 1, 2]).validate(&m, &m),
+            Err(MatchError::InvalidOutput {
+                defect: OutputDefect::DenseCount {
+                    pairs: 3,
+                    vertices: 4
+                }
+            })
+        ));
+        assert!(matches!(
+            Correspondence::dense(&[0, 1, 2, 9]).validate(&m, &m),
+            Err(MatchError::InvalidPoint {
+                pair: 3,
+                on: "X",
+                ..
+            })
+        ));
+        assert!(matches!(
+            Correspondence::sparse(Vec::new()).validate(&m, &m),
+            Err(MatchError::InvalidOutput {
+                defect: OutputDefect::NoPairs
+            })
+        ));
+        let mut swapped = Correspondence::dense(&[0, 1, 2, 3]);
+        swapped.pairs.swap(1, 2);
+        assert!(matches!(
+            swapped.validate(&m, &m),
+            Err(MatchError::InvalidOutput {
+                defect: OutputDefect::DenseOrder { pair: 1 }
+            })
+        ));
         let face = SurfacePoint::Face {
             face: FaceId(0),
             bary: [0.2, 0.7, 0.1],

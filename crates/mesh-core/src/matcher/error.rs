@@ -1,6 +1,6 @@
 //! Why a method could not produce a correspondence.
 
-use super::PointProblem;
+use super::{OutputDefect, PointProblem};
 use crate::error::MeshError;
 
 /// Why a method could not produce a correspondence.
@@ -18,10 +18,10 @@ pub enum MatchError {
         reason: String,
     },
     /// The method ran but its output is unusable.
-    #[error("invalid correspondence: {reason}")]
+    #[error("invalid correspondence: {defect}")]
     InvalidOutput {
         /// What is wrong.
-        reason: String,
+        defect: OutputDefect,
     },
     /// An input is smaller than the method needs.
     #[error("{what}: {have}, at least {need} needed")]

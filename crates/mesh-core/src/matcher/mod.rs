@@ -26,7 +26,7 @@ mod error;
 mod shape;
 
 pub use cache::{CacheKey, KeyF64, ShapeCache};
-pub use correspondence::{Correspondence, Density, PointProblem, SurfacePoint};
+pub use correspondence::{Correspondence, Density, OutputDefect, PointProblem, SurfacePoint};
 pub use error::MatchError;
 pub use shape::Shape;
 

@@ -169,8 +169,8 @@ impl Cholesky {
             && a.symbolic().col_ptr() == b.symbolic().col_ptr()
             && a.symbolic().row_idx() == b.symbolic().row_idx();
         if !same {
-            return Err(MeshError::SizeMismatch {
-                reason: "Cholesky::pair needs two matrices of one sparsity pattern".into(),
+            return Err(MeshError::PatternMismatch {
+                what: "Cholesky::pair",
             });
         }
         let symbolic = Arc::new(Self::analyse(a, SupernodalThreshold::AUTO)?);
@@ -396,7 +396,7 @@ mod tests {
         .stiffness;
         assert!(matches!(
             Cholesky::pair(&a, &other),
-            Err(MeshError::SizeMismatch { .. })
+            Err(MeshError::PatternMismatch { .. })
         ));
     }
 }

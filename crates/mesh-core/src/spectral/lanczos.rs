@@ -265,10 +265,9 @@ pub fn largest_eigenpairs(
     let m = params.max_basis.max(nev + 2 * b).div_ceil(b) * b;
     if m + b > n {
         return Err(MeshError::TooSmall {
-            reason: format!(
-                "a Krylov basis of {} vectors does not fit in dimension {n}",
-                m + b
-            ),
+            vertices: n,
+            needed: m + b,
+            purpose: "the Krylov basis",
         });
     }
     let mut v = Mat::<f64>::zeros(n, m + b);

@@ -172,9 +172,7 @@ pub fn gaussian_edge_weights(
         }
         None if median > 0.0 => median / std::f64::consts::LN_2.sqrt(),
         None => {
-            return Err(MeshError::TooSmall {
-                reason: "the median edge length is zero".into(),
-            });
+            return Err(MeshError::ZeroMedianEdge);
         }
     };
     let w: Vec<f64> = d

@@ -154,10 +154,9 @@ pub fn eigenbasis(op: &Operator, params: &SpectrumParams) -> Result<Eigenbasis> 
     let n = op.n();
     if params.k > n {
         return Err(MeshError::TooSmall {
-            reason: format!(
-                "{} eigenpairs requested from a mesh of {n} vertices",
-                params.k
-            ),
+            vertices: n,
+            needed: params.k,
+            purpose: "the eigenpairs requested",
         });
     }
     if let Some(v) = op.mass.iter().position(|&m| !(m > 0.0 && m.is_finite())) {
@@ -503,7 +502,11 @@ mod tests {
         let op = laplacian(&m, &t, LaplacianKind::Cotan).unwrap();
         assert!(matches!(
             eigenbasis(&op, &SpectrumParams::new(5)),
-            Err(MeshError::TooSmall { .. })
+            Err(MeshError::TooSmall {
+                vertices: 4,
+                needed: 5,
+                ..
+            })
         ));
         let b = eigenbasis(&op, &SpectrumParams::new(4)).unwrap();
         assert_eq!(b.k(), 4);
