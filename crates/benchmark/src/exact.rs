@@ -207,8 +207,8 @@ impl Meter<'_> {
                 .collect();
             let read: Mutex<Vec<(usize, f64)>> = Mutex::new(Vec::new());
             let reached: Mutex<u64> = Mutex::new(0);
-            self.engine.rows_until(&requests, |i, row| {
-                let finite = row.iter().filter(|d| d.is_finite()).count() as u64;
+            self.engine.rows_until(&requests, |i, row, finite| {
+                let finite = finite as u64;
                 let values: Vec<(usize, f64)> = chunk[i]
                     .1
                     .iter()

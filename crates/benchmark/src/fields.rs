@@ -99,7 +99,7 @@ impl FieldCache {
         }
         let fresh: Mutex<HashMap<u32, Entry>> = Mutex::new(HashMap::new());
         if !todo.is_empty() {
-            self.engine.rows_until(&todo, |i, row| {
+            self.engine.rows_until(&todo, |i, row, _| {
                 let r: Vec<f32> = row.iter().map(|&d| d as f32).collect();
                 if let Ok(mut f) = fresh.lock() {
                     f.insert(

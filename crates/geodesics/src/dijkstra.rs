@@ -40,9 +40,24 @@ pub(crate) fn start_front(
         });
     }
     out.fill(f64::INFINITY);
+    seed_front(mesh, sources, out, |_| ())
+}
+
+/// Set the sources' initial values in `out` (infinite where not yet
+/// reached) and return the heap of the front that starts from them;
+/// `written(v)` is told each vertex whose value leaves infinity.
+pub(crate) fn seed_front(
+    mesh: &TriMesh,
+    sources: &[Source],
+    out: &mut [f64],
+    mut written: impl FnMut(u32),
+) -> Result<BinaryHeap<Entry>> {
     let mut heap = BinaryHeap::new();
     for (v, d) in seeds(mesh, sources)? {
         if d < out[v as usize] {
+            if out[v as usize] == f64::INFINITY {
+                written(v);
+            }
             out[v as usize] = d;
             heap.push(Entry(d, v));
         }

@@ -1,7 +1,7 @@
 //! The engine interface: which method, prepared once per mesh, answering
 //! single fields, truncated fields and streams of rows.
 
-use crate::{Dijkstra, FastMarching, HeatMethod, HeatParams, Source};
+use crate::{Dijkstra, FastMarching, FieldWork, HeatMethod, HeatParams, Source};
 use mesh_core::sampling::DistanceField;
 use mesh_core::{CacheKey, MatchError, Result, Shape, Topology, TriMesh};
 use rayon::prelude::*;
@@ -113,18 +113,30 @@ impl Engine {
     }
 
     /// Like [`Engine::rows`] for requests `(source, targets)`, each row computed
-    /// by [`Engine::distances_until`] and handed to `sink(i, row)`.
+    /// by [`Engine::distances_until`] and handed to `sink(i, row, reached)`
+    /// with the number of its finite values. Fast marching reuses one
+    /// [`FieldWork`] per task, so a field costs what it reaches.
     pub fn rows_until(
         &self,
         requests: &[(u32, Vec<u32>)],
-        sink: impl Fn(usize, &[f64]) + Sync,
+        sink: impl Fn(usize, &[f64], usize) + Sync,
     ) -> Result<()> {
         let n = self.n_vertices();
+        if let Engine::Fmm(e) = self {
+            return requests.par_iter().enumerate().try_for_each_init(
+                || FieldWork::new(n),
+                |work, (i, (s, targets))| -> Result<()> {
+                    e.field_until(&[Source::Vertex(*s)], targets, work)?;
+                    sink(i, work.row(), work.settled().len());
+                    Ok(())
+                },
+            );
+        }
         requests.par_iter().enumerate().try_for_each_init(
             || vec![0.0; n],
             |row, (i, (s, targets))| -> Result<()> {
                 self.distances_until(&[Source::Vertex(*s)], row, targets)?;
-                sink(i, row);
+                sink(i, row, row.iter().filter(|d| d.is_finite()).count());
                 Ok(())
             },
         )
@@ -135,8 +147,18 @@ impl Engine {
     /// heat block of 8) is held at a time.
     pub fn rows(&self, sources: &[u32], sink: impl Fn(usize, &[f64]) + Sync) -> Result<()> {
         let n = self.n_vertices();
-        if !matches!(self, Engine::Heat(_)) {
+        if let Engine::Fmm(e) = self {
             // One source per task, so that the threads share the work evenly.
+            return sources.par_iter().enumerate().try_for_each_init(
+                || FieldWork::new(n),
+                |work, (i, &s)| -> Result<()> {
+                    e.field_until(&[Source::Vertex(s)], &[], work)?;
+                    sink(i, work.row());
+                    Ok(())
+                },
+            );
+        }
+        if !matches!(self, Engine::Heat(_)) {
             return sources.par_iter().enumerate().try_for_each_init(
                 || vec![0.0; n],
                 |row, (i, &s)| -> Result<()> {

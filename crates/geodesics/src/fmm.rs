@@ -31,10 +31,10 @@
 //! smallest (15.8 ms) and three lines of the next block (16.2 ms), a Morton
 //! renumbering of the vertices (david0's own order is already as good).
 
-use crate::dijkstra::{Entry, start_front};
-use crate::heap::IndexedHeap;
+use crate::dijkstra::{Entry, seed_front};
 use crate::source::Source;
-use mesh_core::{FaceId, Result, Topology, TriMesh, geometry};
+use crate::work::FieldWork;
+use mesh_core::{FaceId, MeshError, Result, Topology, TriMesh, geometry};
 
 /// One face seen from one of its corners `v`: what accepting `v` reads to
 /// update the face's two other corners, stored with `v`'s other incidences so
@@ -164,13 +164,44 @@ impl FastMarching {
         out: &mut [f64],
         targets: &[u32],
     ) -> Result<()> {
-        let seeds = start_front(&self.mesh, sources, out)?;
-        let mut pending = crate::Pending::new(self.n_vertices(), targets)?;
-        let mut heap = IndexedHeap::new(self.n_vertices());
+        let n = self.n_vertices();
+        if out.len() != n {
+            return Err(MeshError::SizeMismatch {
+                what: "output entries",
+                found: out.len(),
+                expected: n,
+            });
+        }
+        let mut work = FieldWork::new(n);
+        self.field_until(sources, targets, &mut work)?;
+        out.copy_from_slice(work.row());
+        Ok(())
+    }
+
+    /// [`FastMarching::distances_until`] into `work`, reused from the
+    /// previous field: the cost is that of the vertices the front reaches,
+    /// however large the mesh.
+    pub fn field_until(
+        &self,
+        sources: &[Source],
+        targets: &[u32],
+        work: &mut FieldWork,
+    ) -> Result<()> {
+        let n = self.n_vertices();
+        work.reset(n);
+        let FieldWork {
+            row: out,
+            alive,
+            heap,
+            is_target,
+            written,
+            settled,
+        } = work;
+        let seeds = seed_front(&self.mesh, sources, out, |v| written.push(v))?;
+        let mut pending = crate::Pending::reuse(std::mem::take(is_target), n, targets)?;
         for Entry(d, v) in seeds.into_vec() {
             heap.push_or_decrease(d, v);
         }
-        let mut alive = vec![false; self.n_vertices()];
         let mut touched = 0u32;
         while let Some((_, v)) = heap.pop() {
             let vu = v as usize;
@@ -178,10 +209,15 @@ impl FastMarching {
                 continue;
             }
             alive[vu] = true;
+            settled.push(v);
             if pending.reached(v) {
-                crate::Pending::forget_unsettled(out, &alive);
-                std::hint::black_box(touched);
-                return Ok(());
+                // Only final values stay finite.
+                for &w in written.iter() {
+                    if !alive[w as usize] {
+                        out[w as usize] = f64::INFINITY;
+                    }
+                }
+                break;
             }
             // Read the incidences of the vertex likely to be accepted next, so
             // that their cache misses overlap this vertex's updates.
@@ -203,6 +239,9 @@ impl FastMarching {
                     (false, false) => {
                         let d = out[vu] + inc.len[1];
                         if d < out[c2] {
+                            if out[c2] == f64::INFINITY {
+                                written.push(c2 as u32);
+                            }
                             out[c2] = d;
                             heap.push_or_decrease(d, c2 as u32);
                         }
@@ -212,12 +251,16 @@ impl FastMarching {
                     (true, false) => (self.update(i, vu, 2, out), c2),
                 };
                 if cand < out[c] {
+                    if out[c] == f64::INFINITY {
+                        written.push(c as u32);
+                    }
                     out[c] = cand;
                     heap.push_or_decrease(cand, c as u32);
                 }
             }
         }
         std::hint::black_box(touched);
+        *is_target = pending.recycle(targets);
         Ok(())
     }
 

@@ -38,6 +38,19 @@ impl IndexedHeap {
     }
 
     /// The vertex with the smallest key, left in place.
+    /// Empty it, resetting only the positions of the entries left.
+    pub(crate) fn clear(&mut self) {
+        for &(_, v) in &self.heap {
+            self.pos[v as usize] = u32::MAX;
+        }
+        self.heap.clear();
+    }
+
+    /// The number of vertices it indexes.
+    pub(crate) fn capacity(&self) -> usize {
+        self.pos.len()
+    }
+
     #[inline]
     pub(crate) fn peek(&self) -> Option<u32> {
         self.heap.first().map(|e| e.1)

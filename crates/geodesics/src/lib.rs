@@ -25,6 +25,7 @@ mod heap;
 mod heat;
 mod pending;
 mod source;
+mod work;
 
 pub use dijkstra::Dijkstra;
 pub use engine::{Engine, Method, shape_engine};
@@ -32,5 +33,6 @@ pub use field::{interpolate, sample_distances};
 pub use fmm::FastMarching;
 pub use heat::{HeatMethod, HeatParams};
 pub use source::Source;
+pub use work::FieldWork;
 
 pub(crate) use pending::Pending;

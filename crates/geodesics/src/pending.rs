@@ -11,7 +11,15 @@ pub(crate) struct Pending {
 impl Pending {
     /// Track `targets` (none: never stop early).
     pub(crate) fn new(n: usize, targets: &[u32]) -> Result<Self> {
-        let mut is_target = vec![false; if targets.is_empty() { 0 } else { n }];
+        Self::reuse(Vec::new(), n, targets)
+    }
+
+    /// [`Pending::new`] on the flags of an earlier front
+    /// ([`Pending::recycle`]): all false, of length 0 or `n`.
+    pub(crate) fn reuse(mut is_target: Vec<bool>, n: usize, targets: &[u32]) -> Result<Self> {
+        if !targets.is_empty() && is_target.len() != n {
+            is_target = vec![false; n];
+        }
         let mut left = 0;
         for &t in targets {
             let slot = is_target
@@ -26,6 +34,16 @@ impl Pending {
             }
         }
         Ok(Self { is_target, left })
+    }
+
+    /// The flags back, all false again (the targets never reached cleared).
+    pub(crate) fn recycle(mut self, targets: &[u32]) -> Vec<bool> {
+        for &t in targets {
+            if let Some(flag) = self.is_target.get_mut(t as usize) {
+                *flag = false;
+            }
+        }
+        self.is_target
     }
 
     /// Set the values of the vertices not `settled` to infinity: a front
