@@ -291,6 +291,9 @@ pub fn largest_eigenpairs(
     let mut w = Mat::<f64>::zeros(n, b);
     let mut r = Mat::<f64>::zeros(b, b);
     let mut worst = f64::INFINITY;
+    // The Ritz vectors of a restart, allocated once: a fresh matrix per
+    // restart is tens of megabytes of pages to fault in and zero.
+    let mut ritz = Mat::<f64>::zeros(n, m);
     for restart in 0..=params.max_restarts {
         // Expand the basis to m columns (plus the residual block at m..m+b).
         while cur <= m {
@@ -377,9 +380,8 @@ pub fn largest_eigenpairs(
         for (j, &i) in order.iter().take(keep).enumerate() {
             sk.as_mut().col_mut(j).copy_from(s.col(i));
         }
-        let mut ritz = Mat::<f64>::zeros(n, keep);
         matmul(
-            ritz.as_mut(),
+            ritz.as_mut().get_mut(.., 0..keep),
             Accum::Replace,
             v.as_ref().get(.., 0..m),
             sk.as_ref(),
@@ -389,14 +391,16 @@ pub fn largest_eigenpairs(
         if all {
             return Ok(LanczosResult {
                 values: order.iter().take(nev).map(|&i| theta[i]).collect(),
-                vectors: ritz,
+                vectors: ritz.as_ref().get(.., 0..keep).to_owned(),
                 restarts: restart,
                 matvecs,
             });
         }
         // Thick restart: [Ritz vectors | residual block], T = diag(theta) + coupling.
         let resid_block = v.as_ref().get(.., m..m + b).to_owned();
-        v.as_mut().get_mut(.., 0..keep).copy_from(ritz.as_ref());
+        v.as_mut()
+            .get_mut(.., 0..keep)
+            .copy_from(ritz.as_ref().get(.., 0..keep));
         v.as_mut()
             .get_mut(.., keep..keep + b)
             .copy_from(resid_block.as_ref());

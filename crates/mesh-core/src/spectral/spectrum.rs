@@ -284,21 +284,26 @@ pub fn spectral_radius_bound(op: &Operator) -> f64 {
 fn max_relative_residual(op: &Operator, vals: &[f64], x: MatRef<'_, f64>) -> f64 {
     let bound = spectral_radius_bound(op);
     let scale = if bound > 0.0 { bound } else { 1.0 };
+    use rayon::prelude::*;
     let n = op.n();
-    let mut lx = vec![0.0; n];
-    let mut worst = 0.0f64;
-    for (j, &l) in vals.iter().enumerate() {
-        let xj = col_slice(x, j);
-        op.apply_stiffness(xj, &mut lx);
-        let r2: f64 = (0..n)
-            .map(|i| {
-                let r = lx[i] - l * op.mass[i] * xj[i];
-                r * r / op.mass[i]
-            })
-            .sum();
-        worst = worst.max(r2.sqrt() / scale);
-    }
-    if worst.is_nan() { f64::INFINITY } else { worst }
+    vals.par_iter()
+        .enumerate()
+        .map_init(
+            || vec![0.0; n],
+            |lx, (j, &l)| {
+                let xj = col_slice(x, j);
+                op.apply_stiffness(xj, lx);
+                let r2: f64 = (0..n)
+                    .map(|i| {
+                        let r = lx[i] - l * op.mass[i] * xj[i];
+                        r * r / op.mass[i]
+                    })
+                    .sum();
+                let e = r2.sqrt() / scale;
+                if e.is_nan() { f64::INFINITY } else { e }
+            },
+        )
+        .reduce(|| 0.0, f64::max)
 }
 
 /// Dense solve of `M^-1/2 L M^-1/2`, returning the `kk` smallest pairs above the
