@@ -31,7 +31,13 @@ pub(crate) fn start_front(
     sources: &[Source],
     out: &mut [f64],
 ) -> Result<BinaryHeap<Entry>> {
-    let n = mesh.n_vertices();
+    check_output(out, mesh.n_vertices())?;
+    out.fill(f64::INFINITY);
+    seed_front(mesh, sources, out, |_| ())
+}
+
+/// An output row must have one entry per vertex.
+pub(crate) fn check_output(out: &[f64], n: usize) -> Result<()> {
     if out.len() != n {
         return Err(MeshError::SizeMismatch {
             what: "output entries",
@@ -39,8 +45,7 @@ pub(crate) fn start_front(
             expected: n,
         });
     }
-    out.fill(f64::INFINITY);
-    seed_front(mesh, sources, out, |_| ())
+    Ok(())
 }
 
 /// Set the sources' initial values in `out` (infinite where not yet

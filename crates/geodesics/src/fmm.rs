@@ -31,10 +31,10 @@
 //! smallest (15.8 ms) and three lines of the next block (16.2 ms), a Morton
 //! renumbering of the vertices (david0's own order is already as good).
 
-use crate::dijkstra::{Entry, seed_front};
+use crate::dijkstra::{Entry, check_output, seed_front};
 use crate::source::Source;
 use crate::work::FieldWork;
-use mesh_core::{FaceId, MeshError, Result, Topology, TriMesh, geometry};
+use mesh_core::{FaceId, Result, Topology, TriMesh, geometry};
 
 /// One face seen from one of its corners `v`: what accepting `v` reads to
 /// update the face's two other corners, stored with `v`'s other incidences so
@@ -165,13 +165,7 @@ impl FastMarching {
         targets: &[u32],
     ) -> Result<()> {
         let n = self.n_vertices();
-        if out.len() != n {
-            return Err(MeshError::SizeMismatch {
-                what: "output entries",
-                found: out.len(),
-                expected: n,
-            });
-        }
+        check_output(out, n)?;
         let mut work = FieldWork::new(n);
         self.field_until(sources, targets, &mut work)?;
         out.copy_from_slice(work.row());

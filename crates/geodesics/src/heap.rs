@@ -46,11 +46,6 @@ impl IndexedHeap {
         self.heap.clear();
     }
 
-    /// The number of vertices it indexes.
-    pub(crate) fn capacity(&self) -> usize {
-        self.pos.len()
-    }
-
     #[inline]
     pub(crate) fn peek(&self) -> Option<u32> {
         self.heap.first().map(|e| e.1)

@@ -50,7 +50,7 @@ impl FieldWork {
 
     /// Back to the rest state for a field on `n` vertices.
     pub(crate) fn reset(&mut self, n: usize) {
-        if self.row.len() != n || self.heap.capacity() != n {
+        if self.row.len() != n {
             *self = Self::new(n);
             return;
         }

@@ -126,6 +126,14 @@ impl NearestNeighbors {
             "points must hold whole rows"
         );
         let len = points.len() / dim;
+        let brute = || Self {
+            dim,
+            len,
+            search: Search::Brute(points.to_vec()),
+        };
+        if dim > KD_TREE_MAX_DIM {
+            return brute();
+        }
         let finite_rows = || {
             points
                 .chunks_exact(dim)
@@ -133,16 +141,19 @@ impl NearestNeighbors {
                 .filter(|(_, row)| row.iter().all(|c| c.is_finite()))
         };
         let ids: Vec<u32> = finite_rows().map(|(i, _)| i as u32).collect();
-        let search = if ids.len() == len {
-            tree_for(points, dim).map(|tree| Search::Tree { tree, ids })
+        let tree = if ids.len() == len {
+            tree_for(points, dim)
         } else {
             let finite: Vec<f64> = finite_rows().flat_map(|(_, row)| row).copied().collect();
-            tree_for(&finite, dim).map(|tree| Search::Tree { tree, ids })
+            tree_for(&finite, dim)
         };
-        Self {
-            dim,
-            len,
-            search: search.unwrap_or_else(|| Search::Brute(points.to_vec())),
+        match tree {
+            Some(tree) => Self {
+                dim,
+                len,
+                search: Search::Tree { tree, ids },
+            },
+            None => brute(),
         }
     }
 
