@@ -11,7 +11,9 @@
 //!    columns). Spikes (shot noise: a vertex more than 4 ring edge lengths
 //!    from its neighbours' centroid) would each add a low mode concentrated
 //!    on them; the basis of a shape with spikes is that of the same mesh
-//!    with them moved back to their centroids ([`outliers`]).
+//!    with them moved back to their centroids ([`outliers`]). When Y is
+//!    much rougher than X (Gaussian noise), both bases are those of the two
+//!    shapes smoothed alike by Taubin's filter ([`denoise`]).
 //! 2. Descriptors: wave kernel signatures (Aubry et al. 2011) at 100
 //!    log-spaced energies of X's spectrum (the same energies on Y), every 5th
 //!    kept, each scaled to unit norm.
@@ -67,6 +69,7 @@
 //! diagnostic). Memory `O(N K + S^2)`.
 
 pub mod coupled;
+pub mod denoise;
 pub mod dense;
 pub mod fit;
 pub mod outliers;
@@ -76,6 +79,7 @@ pub mod prepare;
 pub mod spectral;
 pub mod zoomout;
 
+pub use denoise::Denoised;
 pub use params::FmParams;
 pub use prepare::{Prepared, PreparedKey};
 
@@ -184,6 +188,16 @@ impl FmMatcher {
         shape.cached(PreparedKey::of(&self.params), |key| {
             Prepared::new(shape, key)
         })
+    }
+
+    /// The pair as fm computes its bases ([`denoise::pair`]).
+    pub fn denoised(&self, null: &Shape, target: &Shape) -> Result<Denoised, MatchError> {
+        denoise::pair(
+            null,
+            target,
+            self.params.denoise_ratio,
+            self.params.denoise_steps,
+        )
     }
 
     /// The functional map `C` (`k_max x k_max`, coefficients on X to
@@ -387,6 +401,14 @@ impl Matcher for FmMatcher {
     }
 
     fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+        let Denoised {
+            smoothed,
+            roughness_ratio,
+        } = self.denoised(null, target)?;
+        let (null, target) = match &smoothed {
+            Some([x, y]) => (&**x, &**y),
+            None => (null, target),
+        };
         let MapEstimate {
             mut c,
             map: sub_map,
@@ -520,7 +542,9 @@ impl Matcher for FmMatcher {
         }
         Ok(out
             .with_diagnostic("spikes_x", x.spikes as f64)
-            .with_diagnostic("spikes_y", y.spikes as f64))
+            .with_diagnostic("spikes_y", y.spikes as f64)
+            .with_diagnostic("roughness_ratio", roughness_ratio)
+            .with_diagnostic("denoised_y", f64::from(u8::from(smoothed.is_some()))))
     }
 }
 

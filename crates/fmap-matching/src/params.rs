@@ -75,6 +75,15 @@ pub struct FmParams {
     /// vertex of two of david's, spikes of shot noise above 4.6). Infinity
     /// turns it off.
     pub spike_ratio: f64,
+    /// When Y is this many times rougher than X at X's resolution
+    /// ([`crate::denoise::roughness_ratio`]), the bases of both are those
+    /// of the two shapes smoothed by [`denoise_steps`](Self::denoise_steps)
+    /// of Taubin's filter ([`crate::denoise`]; default 1.4: Gaussian noise
+    /// gives 1.56-3.54 on both datasets, every other class at most 1.15;
+    /// `examples/roughness.rs`). Infinity turns it off.
+    pub denoise_ratio: f64,
+    /// Taubin steps of that smoothing (default 10).
+    pub denoise_steps: usize,
     /// Vertex-to-point map at the end ([`crate::precise`]): each vertex of Y
     /// to the closest point of X's embedded triangles within this many
     /// vertex rings of its vertex image (default 0: off, vertex to vertex).
@@ -124,6 +133,8 @@ impl Default for FmParams {
             keep_better_size: false,
             search_radius: 0.5,
             spike_ratio: 4.0,
+            denoise_ratio: 1.4,
+            denoise_steps: 10,
             precise_rings: 0,
             precise_rounds: 1,
             coupled_rounds: 0,
@@ -226,6 +237,18 @@ impl FmParams {
             return MatchError::invalid_parameter(
                 "spike_ratio",
                 format!("must be > 0 (infinity: off), got {}", self.spike_ratio),
+            );
+        }
+        if self.denoise_ratio.is_nan() || self.denoise_ratio <= 1.0 {
+            return MatchError::invalid_parameter(
+                "denoise_ratio",
+                format!("must be > 1 (infinity: off), got {}", self.denoise_ratio),
+            );
+        }
+        if self.denoise_steps == 0 || self.denoise_steps > 1000 {
+            return MatchError::invalid_parameter(
+                "denoise_steps",
+                format!("must lie in 1..=1000, got {}", self.denoise_steps),
             );
         }
         if self.precise_rings > 4 {
