@@ -238,6 +238,23 @@ pub fn nearest_in_windows<T: SearchScalar>(
     (next, searched as f64 / ny.max(1) as f64)
 }
 
+/// X's embedding carried by `C^T` at `size` (`Phi_X C^T`, its rows one
+/// after the other), in f32 for the dense search: computed as `C Phi_X^T`,
+/// whose columns are those rows.
+pub fn carried_rows(px: faer::MatRef<'_, f32>, c: &faer::Mat<f64>, size: usize) -> Vec<f32> {
+    let c32 = faer::Mat::from_fn(size, size, |i, j| c[(i, j)] as f32);
+    let mut out = vec![0.0f32; px.nrows() * size];
+    faer::linalg::matmul::matmul(
+        faer::MatMut::from_column_major_slice_mut(&mut out, size, px.nrows()),
+        faer::Accum::Replace,
+        &c32,
+        px.subcols(0, size).transpose(),
+        1.0,
+        faer::Par::rayon(0),
+    );
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -77,11 +77,13 @@ pub mod params;
 pub mod precise;
 pub mod prepare;
 pub mod spectral;
+pub mod unmix;
 pub mod zoomout;
 
 pub use denoise::Denoised;
 pub use params::FmParams;
 pub use prepare::{Prepared, PreparedKey};
+pub use unmix::mixed_orientation;
 
 use faer::Mat;
 use match_kit::alignment::hypotheses;
@@ -107,52 +109,6 @@ pub fn rows_of(m: faer::MatRef<'_, f64>) -> Vec<f64> {
         }
     }
     out
-}
-
-/// X's embedding carried by `C^T` at `size` (`Phi_X C^T`, its rows one
-/// after the other), in f32 for the dense search: computed as `C Phi_X^T`,
-/// whose columns are those rows.
-fn carried_rows(px: faer::MatRef<'_, f32>, c: &Mat<f64>, size: usize) -> Vec<f32> {
-    let c32 = Mat::from_fn(size, size, |i, j| c[(i, j)] as f32);
-    let mut out = vec![0.0f32; px.nrows() * size];
-    faer::linalg::matmul::matmul(
-        faer::MatMut::from_column_major_slice_mut(&mut out, size, px.nrows()),
-        faer::Accum::Replace,
-        &c32,
-        px.subcols(0, size).transpose(),
-        1.0,
-        faer::Par::rayon(0),
-    );
-    out
-}
-
-/// The fraction of Y's faces that a vertex map `t` (Y to X) sends to the
-/// orientation of the minority: each face's images, seen against X's
-/// normal at the first, turn one way or the other; a map that keeps or
-/// mirrors the orientation throughout gives 0, one that mixes both up to
-/// 0.5. Faces whose images coincide are left out.
-pub fn mixed_orientation(
-    x: &mesh_core::TriMesh,
-    normals: &[mesh_core::geometry::Vec3],
-    y: &mesh_core::TriMesh,
-    t: &[u32],
-) -> f64 {
-    use mesh_core::geometry::{cross, dot, sub};
-    let (mut pos, mut neg) = (0usize, 0usize);
-    for f in y.faces() {
-        let [a, b, c] = f.map(|v| t[v as usize]);
-        if a == b || b == c || a == c {
-            continue;
-        }
-        let [pa, pb, pc] = [a, b, c].map(|v| x.positions()[v as usize]);
-        let turn = dot(normals[a as usize], cross(sub(pb, pa), sub(pc, pa)));
-        if turn > 0.0 {
-            pos += 1;
-        } else if turn < 0.0 {
-            neg += 1;
-        }
-    }
-    pos.min(neg) as f64 / (pos + neg).max(1) as f64
 }
 
 /// A functional map and the subsample map it came with.
@@ -475,7 +431,7 @@ impl Matcher for FmMatcher {
                 };
                 for round in 0..=rounds {
                     // X's embedding carried by C^T, Y's as it is (see `zoomout`).
-                    let q = carried_rows(px32.as_ref(), &c, size);
+                    let q = dense::carried_rows(px32.as_ref(), &c, size);
                     let (next, searched) =
                         dense::nearest_in_windows(&py_size, &q, size, &map, &windows);
                     let settled = next == map;
@@ -499,6 +455,43 @@ impl Matcher for FmMatcher {
                 c = pull_back(&map, size);
             }
             diagnostics.push(("dense_rounds", total_rounds as f64));
+            // A map that mixes the orientations: the parts read the other
+            // way sent to their mirror images, then the rounds again; kept
+            // if it then keeps one reading as a good map does.
+            let normals = null.mesh().vertex_normals();
+            let mixed = mixed_orientation(null.mesh(), &normals, target.mesh(), &map);
+            diagnostics.push(("mixed_orientation", mixed));
+            if mixed > p.unmix_above
+                && let Some(mirror) = &*unmix::mirror(null)?
+            {
+                let topo_y = target.topology()?;
+                let mut mended = unmix::unmixed(
+                    null.mesh(),
+                    &normals,
+                    target.mesh(),
+                    &topo_y,
+                    &map,
+                    mirror,
+                    unmix::ROUNDS,
+                );
+                let mut mended_c = pull_back(&mended, kx);
+                for _ in 0..p.dense_rounds {
+                    let q = dense::carried_rows(px32.as_ref(), &mended_c, kx);
+                    let (next, _) = dense::nearest_in_windows(&py_all, &q, kx, &mended, &windows);
+                    let settled = next == mended;
+                    mended = next;
+                    if settled {
+                        break;
+                    }
+                    mended_c = pull_back(&mended, kx);
+                }
+                let after = mixed_orientation(null.mesh(), &normals, target.mesh(), &mended);
+                diagnostics.push(("mixed_orientation_mended", after));
+                if after < unmix::ACCEPT_BELOW {
+                    map = mended;
+                    c = mended_c;
+                }
+            }
             // A grown map that mixed in the other orientation: keep the map
             // it grew from if that one is more consistently oriented.
             if let Some((first_map, first_c)) = first {

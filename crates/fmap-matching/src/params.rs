@@ -84,6 +84,13 @@ pub struct FmParams {
     pub denoise_ratio: f64,
     /// Taubin steps of that smoothing (default 10).
     pub denoise_steps: usize,
+    /// A dense map with more than this fraction of Y's faces turned
+    /// against the majority ([`crate::mixed_orientation`]) has the parts
+    /// read the other way sent to their mirror images on X, when X has a
+    /// mirror plane ([`crate::unmix`]; default 0.15: the maps that keep one
+    /// reading stay under 0.08 on the default dataset). 0.5 or more turns
+    /// it off.
+    pub unmix_above: f64,
     /// Vertex-to-point map at the end ([`crate::precise`]): each vertex of Y
     /// to the closest point of X's embedded triangles within this many
     /// vertex rings of its vertex image (default 0: off, vertex to vertex).
@@ -135,6 +142,7 @@ impl Default for FmParams {
             spike_ratio: 4.0,
             denoise_ratio: 1.4,
             denoise_steps: 10,
+            unmix_above: 0.15,
             precise_rings: 0,
             precise_rounds: 1,
             coupled_rounds: 0,
@@ -249,6 +257,12 @@ impl FmParams {
             return MatchError::invalid_parameter(
                 "denoise_steps",
                 format!("must lie in 1..=1000, got {}", self.denoise_steps),
+            );
+        }
+        if self.unmix_above.is_nan() || self.unmix_above < 0.0 {
+            return MatchError::invalid_parameter(
+                "unmix_above",
+                format!("must be >= 0 (0.5 or more: off), got {}", self.unmix_above),
             );
         }
         if self.precise_rings > 4 {
