@@ -64,7 +64,8 @@ pub fn mirror(shape: &Shape) -> Result<Arc<Option<Vec<u32>>>, MatchError> {
 }
 
 /// Each face of `y` through `t`: +1 or -1 by the way its images turn
-/// against X's normal at the first, 0 when two images coincide.
+/// against X's normal at the first, 0 when two images coincide or the
+/// turn is flat.
 fn face_turns(x: &TriMesh, normals: &[Vec3], y: &TriMesh, t: &[u32]) -> Vec<f64> {
     y.faces()
         .iter()
@@ -74,7 +75,15 @@ fn face_turns(x: &TriMesh, normals: &[Vec3], y: &TriMesh, t: &[u32]) -> Vec<f64>
                 return 0.0;
             }
             let [pa, pb, pc] = [a, b, c].map(|v| x.positions()[v as usize]);
-            dot(normals[a as usize], cross(sub(pb, pa), sub(pc, pa))).signum()
+            let turn = dot(normals[a as usize], cross(sub(pb, pa), sub(pc, pa)));
+            // Not `signum`, which makes +1 of a flat (zero) turn.
+            if turn > 0.0 {
+                1.0
+            } else if turn < 0.0 {
+                -1.0
+            } else {
+                0.0
+            }
         })
         .collect()
 }
