@@ -50,6 +50,10 @@
 //!    `dense_step` (a larger basis than the subsample holds well). The
 //!    rounds compute in f32 (the window search and `C`'s products): what
 //!    they need is the order of the candidates' distances.
+//! 7. Mixed orientations ([`unmix`]): a map with more than 15% of Y's
+//!    faces turned against the majority has the parts read the other way
+//!    sent to their mirror images on X (the null's mirror map), then the
+//!    dense rounds again; kept if under 5% of its faces then turn.
 //!
 //! Options, off by default and measured in `docs/results.md`: the coupled
 //! two-way refinement of Ren et al. 2021 instead of the dense rounds
