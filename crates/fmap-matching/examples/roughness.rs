@@ -8,34 +8,35 @@
 
 #![allow(clippy::unwrap_used)] // an example: a failure ends it
 
-use dataset::{Class, Dataset, PairKey};
+use dataset::{Class, Dataset};
 use fmap_matching::denoise::roughness_ratio;
 
 fn main() {
     let dir = std::env::args().nth(1).expect("usage: roughness DATA");
     let data = Dataset::open(std::path::Path::new(&dir)).unwrap();
     let threshold = fmap_matching::FmParams::default().denoise_ratio;
+    let nulls: std::collections::BTreeMap<u16, _> = data
+        .nulls()
+        .keys()
+        .filter_map(|&shape| {
+            let x = data.null_mesh(shape).ok()?;
+            let topo = x.topology();
+            Some((shape, (x, topo)))
+        })
+        .collect();
     for class in Class::ALL {
         let mut ratios = Vec::new();
         let mut above = Vec::new();
-        for &shape in data.nulls().keys() {
-            let Ok(x) = data.null_mesh(shape) else {
+        for entry in data.pairs().iter().filter(|e| e.key.class == class) {
+            let key = &entry.key;
+            let (Some((x, tx)), Ok(pair)) = (nulls.get(&key.shape), data.load(key)) else {
                 continue;
             };
-            let tx = x.topology();
-            for strength in 1..=5 {
-                let key = PairKey {
-                    shape,
-                    class,
-                    strength,
-                };
-                let Ok(pair) = data.load(&key) else { continue };
-                let r = roughness_ratio(&x, &tx, &pair.mesh, &pair.mesh.topology());
-                if r > threshold {
-                    above.push(format!("{} {r:.2}", key.stem()));
-                }
-                ratios.push(r);
+            let r = roughness_ratio(x, tx, &pair.mesh, &pair.mesh.topology());
+            if r > threshold {
+                above.push(format!("{} {r:.2}", key.stem()));
             }
+            ratios.push(r);
         }
         if ratios.is_empty() {
             continue;

@@ -48,9 +48,17 @@ pub fn roughness(mesh: &TriMesh, topo: &Topology) -> f64 {
 /// How much rougher `y` is than `x`, at `x`'s resolution (1 for two meshes
 /// alike; infinite when `x` has no roughness to compare with).
 pub fn roughness_ratio(x: &TriMesh, topo_x: &Topology, y: &TriMesh, topo_y: &Topology) -> f64 {
-    let rx = roughness(x, topo_x);
-    let ry = roughness(y, topo_y);
-    let resolution = (y.n_vertices() as f64 / x.n_vertices().max(1) as f64).sqrt();
+    ratio_at_resolution(
+        roughness(x, topo_x),
+        x.n_vertices(),
+        roughness(y, topo_y),
+        y.n_vertices(),
+    )
+}
+
+/// [`roughness_ratio`] from the two roughnesses and vertex counts.
+fn ratio_at_resolution(rx: f64, nx: usize, ry: f64, ny: usize) -> f64 {
+    let resolution = (ny as f64 / nx.max(1) as f64).sqrt();
     if rx > 0.0 {
         ry * resolution / rx
     } else if ry > 0.0 {
@@ -84,6 +92,22 @@ pub fn taubin(mesh: &TriMesh, topo: &Topology, steps: usize) -> Vec<Vec3> {
         }
     }
     p
+}
+
+/// The cache key of a shape's roughness.
+#[derive(Debug, Hash, PartialEq, Eq)]
+struct RoughnessKey;
+
+impl CacheKey for RoughnessKey {
+    type Value = f64;
+}
+
+/// A shape's [`roughness`], computed once (a null's serves all its pairs).
+fn shape_roughness(shape: &Shape) -> Result<f64, MatchError> {
+    let r = shape.cached(RoughnessKey, |_| {
+        Ok(roughness(shape.mesh(), &*shape.topology()?))
+    })?;
+    Ok(*r)
 }
 
 /// The cache key of a shape smoothed by a number of Taubin steps.
@@ -124,11 +148,11 @@ pub fn pair(
     threshold: f64,
     steps: usize,
 ) -> Result<Denoised, MatchError> {
-    let ratio = roughness_ratio(
-        null.mesh(),
-        &*null.topology()?,
-        target.mesh(),
-        &*target.topology()?,
+    let ratio = ratio_at_resolution(
+        shape_roughness(null)?,
+        null.mesh().n_vertices(),
+        shape_roughness(target)?,
+        target.mesh().n_vertices(),
     );
     let smoothed = if ratio > threshold {
         Some([smoothed(null, steps)?, smoothed(target, steps)?])

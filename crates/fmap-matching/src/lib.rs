@@ -416,6 +416,12 @@ impl Matcher for FmMatcher {
                 .into_iter()
                 .map(|a| a as f32)
                 .collect();
+            // One dense search: X's embedding carried by C^T, Y's as it is
+            // (see `zoomout`).
+            let search = |py: &[f32], c: &Mat<f64>, size: usize, map: &[u32]| {
+                let q = dense::carried_rows(px32.as_ref(), c, size);
+                dense::nearest_in_windows(py, &q, size, map, &windows)
+            };
             let mut first: Option<(Vec<u32>, Mat<f64>)> = None;
             let mut size = k;
             let mut total_rounds = 0;
@@ -434,10 +440,7 @@ impl Matcher for FmMatcher {
                     p.growth_rounds.min(p.dense_rounds)
                 };
                 for round in 0..=rounds {
-                    // X's embedding carried by C^T, Y's as it is (see `zoomout`).
-                    let q = dense::carried_rows(px32.as_ref(), &c, size);
-                    let (next, searched) =
-                        dense::nearest_in_windows(&py_size, &q, size, &map, &windows);
+                    let (next, searched) = search(&py_size, &c, size, &map);
                     let settled = next == map;
                     map = next;
                     total_rounds += 1;
@@ -463,7 +466,7 @@ impl Matcher for FmMatcher {
             // way sent to their mirror images, then the rounds again; kept
             // if it then keeps one reading as a good map does.
             let normals = null.mesh().vertex_normals();
-            let mixed = mixed_orientation(null.mesh(), &normals, target.mesh(), &map);
+            let mut mixed = mixed_orientation(null.mesh(), &normals, target.mesh(), &map);
             diagnostics.push(("mixed_orientation", mixed));
             if mixed > p.unmix_above
                 && let Some(mirror) = &*unmix::mirror(null)?
@@ -480,8 +483,7 @@ impl Matcher for FmMatcher {
                 );
                 let mut mended_c = pull_back(&mended, kx);
                 for _ in 0..p.dense_rounds {
-                    let q = dense::carried_rows(px32.as_ref(), &mended_c, kx);
-                    let (next, _) = dense::nearest_in_windows(&py_all, &q, kx, &mended, &windows);
+                    let (next, _) = search(&py_all, &mended_c, kx, &mended);
                     let settled = next == mended;
                     mended = next;
                     if settled {
@@ -494,14 +496,14 @@ impl Matcher for FmMatcher {
                 if after < unmix::ACCEPT_BELOW {
                     map = mended;
                     c = mended_c;
+                    mixed = after;
                 }
             }
             // A grown map that mixed in the other orientation: keep the map
             // it grew from if that one is more consistently oriented.
             if let Some((first_map, first_c)) = first {
-                let normals = null.mesh().vertex_normals();
                 let (grown, start) = (
-                    mixed_orientation(null.mesh(), &normals, target.mesh(), &map),
+                    mixed,
                     mixed_orientation(null.mesh(), &normals, target.mesh(), &first_map),
                 );
                 diagnostics.push(("mixed_orientation_grown", grown));
