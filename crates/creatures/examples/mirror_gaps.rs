@@ -4,10 +4,12 @@
 //! (x), large where the shape has a front and a back (z) or a top and a
 //! bottom (y).
 //!
-//!     cargo run --release -p creatures --example mirror_gaps [VERTICES [DIR]]
+//!     cargo run --release -p creatures --example mirror_gaps [VERTICES [DIR [VERSION]]]
 //!     cargo run --release -p creatures --example mirror_gaps MESH...
 //!
-//! With `DIR`, each null is also written there as `NAME.off`; given meshes
+//! With `DIR` (`-` for none), each null is also written there as
+//! `NAME.off`; `VERSION` is the creatures' version (default the default
+//! dataset's); given meshes
 //! (any file with an extension), the same figures for each of them (e.g.
 //! TOSCA's david0, to compare with a real human).
 
@@ -33,14 +35,20 @@ fn main() {
         return;
     }
     let vertices = std::env::args().nth(1).map_or(3000, |s| s.parse().unwrap());
-    let dir = std::env::args().nth(2).map(std::path::PathBuf::from);
+    let dir = std::env::args()
+        .nth(2)
+        .filter(|d| d != "-")
+        .map(std::path::PathBuf::from);
+    let version = std::env::args()
+        .nth(3)
+        .map_or(creatures::Version::default(), |v| v.parse().unwrap());
     for c in Creature::ALL {
         let built = creatures::build(
             c,
             &CreatureParams {
                 vertices,
                 seed: 2010,
-                ..CreatureParams::default()
+                version,
             },
         )
         .unwrap();

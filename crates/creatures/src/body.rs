@@ -233,15 +233,22 @@ struct Quad {
     cells: [usize; 3],
     leg_cells: [std::ops::Range<usize>; 2],
     leg: Vec<Step>,
+    hind_leg: Vec<Step>,
     neck_rows: std::ops::Range<usize>,
     neck: Vec<Step>,
     tail: Vec<Step>,
 }
 
 fn four_legged(q: Quad) -> Body {
+    four_legged_shaped(q, |p| p)
+}
+
+/// A four-legged body whose rounded torso is then reshaped by `shape`.
+fn four_legged_shaped(q: Quad, shape: impl Fn(Vec3) -> Vec3) -> Body {
     let lo = [-q.half_width, q.height[0], -q.half_length];
     let hi = [q.half_width, q.height[1], q.half_length];
-    let mut b = Builder::new(lo, hi, q.cells, rounded(lo, hi, 0.75));
+    let round = rounded(lo, hi, 0.75);
+    let mut b = Builder::new(lo, hi, q.cells, move |p| shape(round(p)));
     let nx = q.cells[0];
     let [hind, front] = q.leg_cells;
     b.pair(
@@ -251,7 +258,13 @@ fn four_legged(q: Quad) -> Body {
         front,
         &q.leg,
     );
-    b.pair(["hind.r", "hind.l"], Side::YMin, nx / 2..nx, hind, &q.leg);
+    b.pair(
+        ["hind.r", "hind.l"],
+        Side::YMin,
+        nx / 2..nx,
+        hind,
+        &q.hind_leg,
+    );
     let mid = nx / 2 - 1..nx / 2 + 1;
     b.centre("neck", Side::ZMax, mid.clone(), q.neck_rows, &q.neck);
     let ny = q.cells[1];
@@ -284,6 +297,7 @@ pub fn quadruped() -> Body {
         half_length: 25.0,
         cells: [4, 4, 10],
         leg_cells: [1..3, 7..9],
+        hind_leg: leg.clone(),
         leg,
         neck_rows: 2..4,
         neck,
@@ -313,9 +327,75 @@ pub fn long_neck() -> Body {
         half_length: 36.0,
         cells: [4, 5, 12],
         leg_cells: [1..3, 9..11],
+        hind_leg: leg.clone(),
         leg,
         neck_rows: 3..5,
         neck,
         tail,
     })
+}
+
+/// The dog with a head (version 3 of the creatures): [`quadruped`]
+/// is nearly the same seen from either end (its neck and head as long and
+/// as thin as its tail; reflected head to tail its null lies 1.30 mean
+/// edges from itself at 3,000 vertices), so a method reading only the
+/// shape's own geometry can exchange them. This one has a deep chest and a
+/// tucked belly, a short thick neck under a broad head with a muzzle, hind
+/// legs with thighs and hocks, and a short, thin tail. The same chains and
+/// joint rings as [`quadruped`].
+pub fn quadruped_with_head() -> Body {
+    let mut leg = steps([0.05, -1.0, 0.0], 5.0, &[0.8, 0.95, 0.95]);
+    leg.extend(steps([0.0, -1.0, 0.0], 5.0, &[0.9, 0.95, 0.9]));
+    leg.push(Step::new([0.0, -0.6, 1.0], 4.0, 1.0));
+    leg.extend(steps([0.0, 0.0, 1.0], 4.0, &[0.8, 0.6]));
+    let mut hind_leg = vec![
+        Step::new([0.05, -1.0, -0.3], 5.0, 1.0),
+        Step::new([0.05, -1.0, -0.1], 5.0, 0.85),
+        Step::new([0.0, -1.0, 0.4], 5.0, 0.8),
+    ];
+    hind_leg.extend(steps([0.0, -1.0, -0.25], 5.0, &[0.9, 0.9, 0.9]));
+    hind_leg.push(Step::new([0.0, -0.6, 1.0], 4.0, 1.0));
+    hind_leg.extend(steps([0.0, 0.0, 1.0], 4.0, &[0.8, 0.6]));
+    let neck = vec![
+        Step::new([0.0, 1.2, 1.0], 4.0, 1.0),
+        Step::new([0.0, 1.2, 1.0], 4.0, 0.95),
+        Step::new([0.0, 0.5, 1.0], 5.0, 1.45),
+        Step::new([0.0, 0.0, 1.0], 6.0, 1.05),
+        Step::new([0.0, -0.3, 1.0], 4.0, 0.65),
+        Step::new([0.0, -0.3, 1.0], 5.0, 0.9),
+        Step::new([0.0, -0.3, 1.0], 3.0, 0.6),
+    ];
+    let mut tail = vec![Step::new([0.0, 0.6, -1.0], 4.0, 0.45)];
+    tail.extend(steps([0.0, 0.9, -1.0], 4.0, &[0.8, 0.8, 0.7]));
+    let (half_length, height) = (25.0, [40.0, 60.0]);
+    // Deep at the chest, tucked at the belly behind it (z: tail -25 to
+    // head +25; y: belly 40 to back 60).
+    let torso = move |p: Vec3| {
+        let t = (p[2] + half_length) / (2.0 * half_length);
+        let bump = |c: f64, w: f64| (-((t - c) / w).powi(2)).exp();
+        let chest = bump(0.72, 0.2);
+        let below = (height[0] + height[1]) / 2.0 - p[1];
+        let depth = 1.0 + 0.45 * chest - 0.2 * bump(0.4, 0.15);
+        let y = if below > 0.0 {
+            p[1] - below * (depth - 1.0)
+        } else {
+            p[1]
+        };
+        [p[0] * (1.0 + 0.15 * chest), y, p[2]]
+    };
+    four_legged_shaped(
+        Quad {
+            half_width: 10.0,
+            height,
+            half_length,
+            cells: [4, 4, 10],
+            leg_cells: [1..3, 7..9],
+            leg,
+            hind_leg,
+            neck_rows: 2..4,
+            neck,
+            tail,
+        },
+        torso,
+    )
 }

@@ -72,7 +72,8 @@ impl Creature {
     pub fn body(self, version: Version) -> body::Body {
         match (self, version) {
             (Creature::Biped, Version::V1) => body::biped(),
-            (Creature::Biped, Version::V2) => body::biped_with_front(),
+            (Creature::Biped, Version::V2 | Version::V3) => body::biped_with_front(),
+            (Creature::Quadruped, Version::V3) => body::quadruped_with_head(),
             (Creature::Quadruped, _) => body::quadruped(),
             (Creature::LongNeck, _) => body::long_neck(),
         }
@@ -119,17 +120,22 @@ pub enum Version {
     /// and the long neck as in version 1.
     #[default]
     V2,
+    /// The quadruped with a head ([`body::quadruped_with_head`]); the biped
+    /// as in version 2, the long neck as in version 1. Not yet the default
+    /// (docs/results.md says why).
+    V3,
 }
 
 impl Version {
     /// Every version, oldest first.
-    pub const ALL: [Version; 2] = [Version::V1, Version::V2];
+    pub const ALL: [Version; 3] = [Version::V1, Version::V2, Version::V3];
 
     /// The version's number.
     pub fn number(self) -> u32 {
         match self {
             Version::V1 => 1,
             Version::V2 => 2,
+            Version::V3 => 3,
         }
     }
 }
@@ -147,7 +153,7 @@ impl FromStr for Version {
         Version::ALL
             .into_iter()
             .find(|v| v.number().to_string() == s)
-            .ok_or_else(|| format!("unknown creatures version `{s}` (expected 1 or 2)"))
+            .ok_or_else(|| format!("unknown creatures version `{s}` (expected 1, 2 or 3)"))
     }
 }
 

@@ -199,3 +199,37 @@ fn the_biped_of_version_2_has_a_front_and_version_1_stays_as_it_was() {
     assert!(x1 < 1e-9 && x2 < 1e-9, "{x1} {x2}");
     assert!(z2 >= 5.0, "{z2}");
 }
+
+#[test]
+fn the_quadruped_of_version_3_has_a_head_and_version_2_stays_as_it_was() {
+    use creatures::Version;
+    use mesh_core::symmetry::mirror_gap;
+    let built = |version| {
+        build(
+            Creature::Quadruped,
+            &CreatureParams {
+                version,
+                ..params(3000)
+            },
+        )
+        .unwrap()
+    };
+    let (v2, v3) = (built(Version::V2), built(Version::V3));
+    let gaps = |b: &creatures::Built| (mirror_gap(&b.null, Axis::X), mirror_gap(&b.null, Axis::Z));
+    let ((x2, z2), (x3, z3)) = (gaps(&v2), gaps(&v3));
+    eprintln!(
+        "quadruped v2: {} vertices, gaps x {x2:.3} z {z2:.3}; v3: {}, x {x3:.3} z {z3:.3}",
+        v2.null.n_vertices(),
+        v3.null.n_vertices()
+    );
+    // Version 2 as the default dataset had it (3,842 vertices, reflected
+    // head to tail 1.30 mean edges from itself).
+    assert_eq!(v2.null.n_vertices(), 3842);
+    assert!((z2 - 1.30).abs() < 0.01, "{z2}");
+    assert!(x2 < 1e-9 && x3 < 1e-9, "{x2} {x3}");
+    // With a head, a deep chest and a thin tail it lies farther from its
+    // reflection head to tail (1.74 mean edges).
+    assert!(z3 > z2 + 0.4, "{z3}");
+    // The same chains, so the poses still apply.
+    assert_eq!(v2.poses.len(), v3.poses.len());
+}

@@ -27,8 +27,10 @@
 //! 3. Registration ([`em`]): EM with subsampled vertices of X as observations
 //!    and those of Y, aligned, as Gaussian centres plus a uniform outlier
 //!    cluster, for an orthogonal transform. The [`FINALISTS`] most likely
-//!    short registrations are registered on more points and refined (step 4);
-//!    the one whose refined embeddings lie closest is kept.
+//!    short registrations (or, with [`SmParams::screening`], those whose
+//!    refinement against X's subsample leaves the smallest residual) are
+//!    registered on more points and refined against every vertex of X; the
+//!    smallest residual wins.
 //! 4. Refinement and output ([`Refinement`]): the subsample of Y matched to
 //!    the vertices of X nearest to its registered embedding (a kd-tree
 //!    query), then the embedding grown to `refine_k` dimensions, the
@@ -41,8 +43,10 @@
 //! for the densities, at most `5! 2^5 S log S` for the Chamfer search on `S`
 //! points, `O(I N' m log M')` for `I` EM iterations of `N'` observations with
 //! `m` neighbours each among `M'` subsampled centres, the refinement's
-//! nearest-neighbour queries from `M'` points of Y, and `O(M log N)` for the
-//! two assignments of every vertex of Y. Memory `O((N + M) refine_k)`.
+//! nearest-neighbour queries from `M'` points of Y (against all of X for
+//! the finalists, and against X's subsample for every candidate when
+//! screening),
+//! and `O(M log N)` for the two assignments of every vertex of Y. Memory `O((N + M) refine_k)`.
 
 pub mod align;
 pub mod em;
@@ -67,7 +71,8 @@ const TRIAL_ITERATIONS: usize = 20;
 const SEARCHED_COLUMNS: usize = 5;
 /// Alignments, the best by Chamfer distance, that start a trial registration.
 pub const CANDIDATES: usize = 16;
-/// Trial registrations, the most likely, registered in full and refined.
+/// Trial registrations, the most likely (or the best screened), registered
+/// in full and refined.
 pub const FINALISTS: usize = 4;
 
 /// Points of each shape's farthest-point subsample on which the finalists
@@ -253,7 +258,7 @@ impl Matcher for SpectralMatcher {
         // The densities fix neither the order of near-degenerate eigenvectors
         // nor a sign where the density is symmetric: every order and sign of
         // the first columns is scored on small subsamples, and the best
-        // start short registrations, the most likely of which go on.
+        // start short registrations.
         let xs = rows(&x, k, &ix, SEARCH_POINTS);
         let ys = rows(&y, k, &iy, SEARCH_POINTS);
         let searched = k.min(SEARCHED_COLUMNS);
@@ -266,15 +271,31 @@ impl Matcher for SpectralMatcher {
                     (trial, reg)
                 })
                 .collect();
-        trials.sort_by(|a, b| b.1.log_likelihood.total_cmp(&a.1.log_likelihood));
+        let refinement = Refinement::new(self, null, target, &ix, &iy)?;
+        if p.screening {
+            // Every trial refined on the subsamples (X's subsample instead
+            // of all its vertices), the smallest residuals going on: a
+            // short registration's likelihood says little about where its
+            // refinement ends.
+            let mut screened: Vec<(f64, (align::Alignment, em::Registration))> = trials
+                .into_iter()
+                .map(|(trial, reg)| {
+                    let refined = refinement.screen(compose(&reg.r, &trial, k));
+                    (refined.residual, (trial, reg))
+                })
+                .collect();
+            screened.sort_by(|a, b| a.0.total_cmp(&b.0));
+            trials = screened.into_iter().map(|(_, t)| t).collect();
+        } else {
+            trials.sort_by(|a, b| b.1.log_likelihood.total_cmp(&a.1.log_likelihood));
+        }
         trials.truncate(FINALISTS);
         // Each finalist: the EM of `em_points` of X's points as observations
-        // and the subsample of Y as centres, then the refinement on the
-        // subsamples; the one whose refined embeddings lie closest wins.
+        // and the subsample of Y as centres, then the refinement against
+        // every vertex of X; the smallest residual wins.
         let observations = rows(&x, k, &ix, p.em_points);
         let centres = rows(&y, k, &iy, SAMPLE_POINTS);
-        let refinement = Refinement::new(self, null, target, &ix, &iy)?;
-        let mut best: Option<(Vec<f64>, f64, em::Registration)> = None;
+        let mut best: Option<(Refined, em::Registration)> = None;
         for (trial, short) in trials {
             let ya = align::apply(&centres, k, &trial);
             let reg = em::register_from(
@@ -286,16 +307,20 @@ impl Matcher for SpectralMatcher {
                 p.iterations,
                 short.r,
             );
-            let (r, residual) = refinement.run(compose(&reg.r, &trial, k));
-            if best.as_ref().is_none_or(|b| residual < b.1) {
-                best = Some((r, residual, reg));
+            let refined = refinement.run(compose(&reg.r, &trial, k));
+            if best
+                .as_ref()
+                .is_none_or(|b| refined.residual < b.0.residual)
+            {
+                best = Some((refined, reg));
             }
         }
-        let Some((r, residual, reg)) = best else {
+        let Some((refined, reg)) = best else {
             return Err(MatchError::NoCandidate {
                 what: "alignment of the embeddings",
             });
         };
+        let (r, residual) = (refined.r, refined.residual);
         let map = refinement.assign(&r);
         Ok(Correspondence::dense(&map)
             .with_diagnostic("alignment_cost", a.cost)
@@ -314,6 +339,17 @@ pub struct Refinement {
     /// Y's whole embedding in the last dimension.
     target: Vec<f64>,
     rounds: usize,
+    /// The vertices of X's subsample.
+    x_ids: Vec<u32>,
+}
+
+/// A refined registration.
+#[derive(Clone, Debug)]
+pub struct Refined {
+    /// The transform in the last dimension (row-major).
+    pub r: Vec<f64>,
+    /// The symmetric mean squared nearest distance between the subsamples.
+    pub residual: f64,
 }
 
 struct Stage {
@@ -322,6 +358,8 @@ struct Stage {
     tree: NearestNeighbors,
     x_sub: Vec<f64>,
     y_sub: Vec<f64>,
+    /// Over `x_sub`, for the screening.
+    sub_tree: NearestNeighbors,
 }
 
 impl Refinement {
@@ -344,10 +382,12 @@ impl Refinement {
         for &dim in &dims {
             let x = sm.embedding_with(null, dim)?;
             let y = sm.embedding_with(target, dim)?;
+            let x_sub = rows_of(&x, dim, ix);
             stages.push(Stage {
                 dim,
                 tree: NearestNeighbors::new(&x, dim),
-                x_sub: rows_of(&x, dim, ix),
+                sub_tree: NearestNeighbors::new(&x_sub, dim),
+                x_sub,
                 y_sub: rows_of(&y, dim, iy),
                 x,
             });
@@ -357,6 +397,7 @@ impl Refinement {
             stages,
             target: target_last,
             rounds: p.refine_rounds,
+            x_ids: ix.to_vec(),
         })
     }
 
@@ -364,20 +405,37 @@ impl Refinement {
     /// point of Y's subsample goes to its nearest vertex of X; with that map
     /// the transform between the next, larger embeddings is a Procrustes
     /// problem (which also orders and signs the new eigenvectors), and so on
-    /// up to `refine_k`. Returns the last transform and its residual: the
-    /// symmetric mean squared nearest distance between the subsamples.
-    pub fn run(&self, mut r: Vec<f64>) -> (Vec<f64>, f64) {
-        let first = &self.stages[0];
-        let mut nearest = first
-            .tree
-            .nearest_batch(&em::transform(&r, first.dim, &first.y_sub));
+    /// up to `refine_k`. Returns the last transform and its residual (the
+    /// symmetric mean squared nearest distance between the subsamples).
+    pub fn run(&self, r: Vec<f64>) -> Refined {
+        self.refine(r, false)
+    }
+
+    /// [`Refinement::run`] with the nearest points searched among X's
+    /// subsample instead of all its vertices: the cheaper pass that screens
+    /// the trial registrations.
+    pub fn screen(&self, r: Vec<f64>) -> Refined {
+        self.refine(r, true)
+    }
+
+    fn refine(&self, mut r: Vec<f64>, screen: bool) -> Refined {
+        let nearest_of = |stage: &Stage, r: &[f64]| -> Vec<(u32, f64)> {
+            let moved = em::transform(r, stage.dim, &stage.y_sub);
+            if !screen {
+                return stage.tree.nearest_batch(&moved);
+            }
+            let mut found = stage.sub_tree.nearest_batch(&moved);
+            for f in &mut found {
+                f.0 = self.x_ids[f.0 as usize];
+            }
+            found
+        };
+        let mut nearest = nearest_of(&self.stages[0], &r);
         for stage in &self.stages[1..] {
             for _ in 0..self.rounds {
                 let map: Vec<u32> = nearest.iter().map(|&(i, _)| i).collect();
                 r = em::procrustes(&stage.x, &stage.y_sub, stage.dim, &map);
-                nearest = stage
-                    .tree
-                    .nearest_batch(&em::transform(&r, stage.dim, &stage.y_sub));
+                nearest = nearest_of(stage, &r);
             }
         }
         let last = &self.stages[self.stages.len() - 1];
@@ -385,7 +443,10 @@ impl Refinement {
             |d: &[(u32, f64)]| d.iter().map(|&(_, d2)| d2).sum::<f64>() / d.len().max(1) as f64;
         let moved = em::transform(&r, last.dim, &last.y_sub);
         let back = NearestNeighbors::new(&moved, last.dim).nearest_batch(&last.x_sub);
-        (r, mean(&nearest) + mean(&back))
+        Refined {
+            residual: mean(&nearest) + mean(&back),
+            r,
+        }
     }
 
     /// Every vertex of Y to the nearest vertex of X under the last

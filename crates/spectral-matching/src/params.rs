@@ -53,7 +53,7 @@ pub struct SmParams {
     /// Points of the grid on which each eigenvector's value density is
     /// estimated (default 64, over 4 standard deviations either side).
     pub bins: usize,
-    /// EM iterations at most (default 60).
+    /// EM iterations at most of each finalist's registration (default 60).
     pub iterations: usize,
     /// Clusters kept per observation in the E-step (default 8): the
     /// responsibilities are truncated to the nearest centres, so memory is
@@ -72,6 +72,11 @@ pub struct SmParams {
     pub refine_step: usize,
     /// Procrustes and nearest-neighbour rounds per step (default 2).
     pub refine_rounds: usize,
+    /// Choose the finalists by refining every trial registration against
+    /// X's subsample and keeping the smallest residuals, instead of by the
+    /// trials' likelihood (default false: it more than doubles SM's time;
+    /// what it does is in docs/results.md).
+    pub screening: bool,
 }
 
 impl Default for SmParams {
@@ -89,6 +94,7 @@ impl Default for SmParams {
             refine_k: 16,
             refine_step: 3,
             refine_rounds: 2,
+            screening: false,
         }
     }
 }

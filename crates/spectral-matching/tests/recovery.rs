@@ -35,9 +35,14 @@ fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
             .unwrap()
             .map;
         let (sx, sy) = (Shape::new("x", x.clone()), Shape::new("y", y));
+        let screening = SmParams {
+            screening: true,
+            ..SmParams::default()
+        };
         for m in [
             SpectralMatcher::sm1(SmParams::default()).unwrap(),
             SpectralMatcher::sm2(SmParams::default()).unwrap(),
+            SpectralMatcher::sm1(screening).unwrap(),
         ] {
             let corr = m.correspond(&sx, &sy).unwrap();
             let map = corr.vertex_map(&x).unwrap();
