@@ -45,8 +45,8 @@
 //! `m` neighbours each among `M'` subsampled centres, the refinement's
 //! nearest-neighbour queries from `M'` points of Y (against all of X for
 //! the finalists, and against X's subsample for every candidate when
-//! screening),
-//! and `O(M log N)` for the two assignments of every vertex of Y. Memory `O((N + M) refine_k)`.
+//! screening), and `O(M log N)` for the two assignments of every vertex of
+//! Y. Memory `O((N + M) refine_k)`.
 
 pub mod align;
 pub mod em;
@@ -358,8 +358,8 @@ struct Stage {
     tree: NearestNeighbors,
     x_sub: Vec<f64>,
     y_sub: Vec<f64>,
-    /// Over `x_sub`, for the screening.
-    sub_tree: NearestNeighbors,
+    /// Over `x_sub`, when the parameters ask for screening.
+    sub_tree: Option<NearestNeighbors>,
 }
 
 impl Refinement {
@@ -386,7 +386,7 @@ impl Refinement {
             stages.push(Stage {
                 dim,
                 tree: NearestNeighbors::new(&x, dim),
-                sub_tree: NearestNeighbors::new(&x_sub, dim),
+                sub_tree: p.screening.then(|| NearestNeighbors::new(&x_sub, dim)),
                 x_sub,
                 y_sub: rows_of(&y, dim, iy),
                 x,
@@ -413,7 +413,8 @@ impl Refinement {
 
     /// [`Refinement::run`] with the nearest points searched among X's
     /// subsample instead of all its vertices: the cheaper pass that screens
-    /// the trial registrations.
+    /// the trial registrations (all of X unless the parameters ask for
+    /// screening, which builds the subsample's trees).
     pub fn screen(&self, r: Vec<f64>) -> Refined {
         self.refine(r, true)
     }
@@ -421,10 +422,10 @@ impl Refinement {
     fn refine(&self, mut r: Vec<f64>, screen: bool) -> Refined {
         let nearest_of = |stage: &Stage, r: &[f64]| -> Vec<(u32, f64)> {
             let moved = em::transform(r, stage.dim, &stage.y_sub);
-            if !screen {
+            let Some(sub_tree) = stage.sub_tree.as_ref().filter(|_| screen) else {
                 return stage.tree.nearest_batch(&moved);
-            }
-            let mut found = stage.sub_tree.nearest_batch(&moved);
+            };
+            let mut found = sub_tree.nearest_batch(&moved);
             for f in &mut found {
                 f.0 = self.x_ids[f.0 as usize];
             }
