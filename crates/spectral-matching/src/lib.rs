@@ -26,11 +26,13 @@
 //!    [`CANDIDATES`] start a short registration each.
 //! 3. Registration ([`em`]): EM with subsampled vertices of X as observations
 //!    and those of Y, aligned, as Gaussian centres plus a uniform outlier
-//!    cluster, for an orthogonal transform. The [`FINALISTS`] most likely
-//!    short registrations (or, with [`SmParams::screening`], those whose
-//!    refinement against X's subsample leaves the smallest residual) are
-//!    registered on more points and refined against every vertex of X; the
-//!    smallest residual wins.
+//!    cluster, for an orthogonal transform. Every short registration is
+//!    screened ([`SmParams::screening`]): refined a first step, to
+//!    `screening_k` dimensions, from part of Y's subsample against X's
+//!    subsample. The `finalists` whose screening leaves the smallest
+//!    residual (without screening, the most likely) are registered on more
+//!    points and refined against every vertex of X; the smallest residual
+//!    wins.
 //! 4. Refinement and output ([`Refinement`]): the subsample of Y matched to
 //!    the vertices of X nearest to its registered embedding (a kd-tree
 //!    query), then the embedding grown to `refine_k` dimensions, the
@@ -44,9 +46,9 @@
 //! points, `O(I N' m log M')` for `I` EM iterations of `N'` observations with
 //! `m` neighbours each among `M'` subsampled centres, the refinement's
 //! nearest-neighbour queries from `M'` points of Y (against all of X for
-//! the finalists, and against X's subsample for every candidate when
-//! screening), and `O(M log N)` for the two assignments of every vertex of
-//! Y. Memory `O((N + M) refine_k)`.
+//! the finalists; for every candidate's screening, `screening_points`
+//! against X's subsample), and `O(M log N)` for the two assignments of
+//! every vertex of Y. Memory `O((N + M) refine_k)`.
 
 pub mod align;
 pub mod em;
@@ -71,9 +73,6 @@ const TRIAL_ITERATIONS: usize = 20;
 const SEARCHED_COLUMNS: usize = 5;
 /// Alignments, the best by Chamfer distance, that start a trial registration.
 pub const CANDIDATES: usize = 16;
-/// Trial registrations, the most likely (or the best screened), registered
-/// in full and refined.
-pub const FINALISTS: usize = 4;
 
 /// Points of each shape's farthest-point subsample on which the finalists
 /// are registered and refined (and of which the first `em_points` of X are
@@ -273,10 +272,9 @@ impl Matcher for SpectralMatcher {
                 .collect();
         let refinement = Refinement::new(self, null, target, &ix, &iy)?;
         if p.screening {
-            // Every trial refined on the subsamples (X's subsample instead
-            // of all its vertices), the smallest residuals going on: a
-            // short registration's likelihood says little about where its
-            // refinement ends.
+            // Every trial refined a first step on the subsamples, the
+            // smallest residuals going on: a short registration's
+            // likelihood says little about where its refinement ends.
             let mut screened: Vec<(f64, (align::Alignment, em::Registration))> = trials
                 .into_iter()
                 .map(|(trial, reg)| {
@@ -289,7 +287,7 @@ impl Matcher for SpectralMatcher {
         } else {
             trials.sort_by(|a, b| b.1.log_likelihood.total_cmp(&a.1.log_likelihood));
         }
-        trials.truncate(FINALISTS);
+        trials.truncate(p.finalists);
         // Each finalist: the EM of `em_points` of X's points as observations
         // and the subsample of Y as centres, then the refinement against
         // every vertex of X; the smallest residual wins.
@@ -341,6 +339,16 @@ pub struct Refinement {
     rounds: usize,
     /// The vertices of X's subsample.
     x_ids: Vec<u32>,
+    /// Where [`Refinement::screen`] stops.
+    screening: Cut,
+}
+
+/// Where a screening refinement stops: its last dimension and its number of
+/// query points.
+#[derive(Clone, Copy, Debug)]
+struct Cut {
+    dim: usize,
+    points: usize,
 }
 
 /// A refined registration.
@@ -358,7 +366,8 @@ struct Stage {
     tree: NearestNeighbors,
     x_sub: Vec<f64>,
     y_sub: Vec<f64>,
-    /// Over `x_sub`, when the parameters ask for screening.
+    /// Over `x_sub`, when the parameters ask for screening up to this
+    /// stage's dimension.
     sub_tree: Option<NearestNeighbors>,
 }
 
@@ -386,7 +395,8 @@ impl Refinement {
             stages.push(Stage {
                 dim,
                 tree: NearestNeighbors::new(&x, dim),
-                sub_tree: p.screening.then(|| NearestNeighbors::new(&x_sub, dim)),
+                sub_tree: (p.screening && dim <= p.screening_k)
+                    .then(|| NearestNeighbors::new(&x_sub, dim)),
                 x_sub,
                 y_sub: rows_of(&y, dim, iy),
                 x,
@@ -398,6 +408,10 @@ impl Refinement {
             target: target_last,
             rounds: p.refine_rounds,
             x_ids: ix.to_vec(),
+            screening: Cut {
+                dim: p.screening_k,
+                points: p.screening_points,
+            },
         })
     }
 
@@ -408,21 +422,27 @@ impl Refinement {
     /// up to `refine_k`. Returns the last transform and its residual (the
     /// symmetric mean squared nearest distance between the subsamples).
     pub fn run(&self, r: Vec<f64>) -> Refined {
-        self.refine(r, false)
+        self.refine(r, None)
     }
 
-    /// [`Refinement::run`] with the nearest points searched among X's
-    /// subsample instead of all its vertices: the cheaper pass that screens
-    /// the trial registrations (all of X unless the parameters ask for
+    /// [`Refinement::run`] cut short to screen a trial registration: the
+    /// first `screening_points` of Y's subsample searched among X's
+    /// subsample instead of all its vertices, up to dimension
+    /// `screening_k` (against all of X unless the parameters ask for
     /// screening, which builds the subsample's trees).
     pub fn screen(&self, r: Vec<f64>) -> Refined {
-        self.refine(r, true)
+        self.refine(r, Some(self.screening))
     }
 
-    fn refine(&self, mut r: Vec<f64>, screen: bool) -> Refined {
+    /// The refinement through the stages up to `cut.dim` (all when `cut`
+    /// is `None`), from the first `cut.points` of Y's subsample.
+    fn refine(&self, mut r: Vec<f64>, cut: Option<Cut>) -> Refined {
+        let points = cut.map_or(usize::MAX, |c| c.points);
+        let queries = |stage: &Stage| -> usize { (stage.y_sub.len() / stage.dim).min(points) };
         let nearest_of = |stage: &Stage, r: &[f64]| -> Vec<(u32, f64)> {
-            let moved = em::transform(r, stage.dim, &stage.y_sub);
-            let Some(sub_tree) = stage.sub_tree.as_ref().filter(|_| screen) else {
+            let y_sub = &stage.y_sub[..queries(stage) * stage.dim];
+            let moved = em::transform(r, stage.dim, y_sub);
+            let Some(sub_tree) = stage.sub_tree.as_ref().filter(|_| cut.is_some()) else {
                 return stage.tree.nearest_batch(&moved);
             };
             let mut found = sub_tree.nearest_batch(&moved);
@@ -431,18 +451,21 @@ impl Refinement {
             }
             found
         };
+        let last_dim = cut.map_or(usize::MAX, |c| c.dim);
         let mut nearest = nearest_of(&self.stages[0], &r);
-        for stage in &self.stages[1..] {
+        let mut last = &self.stages[0];
+        for stage in self.stages[1..].iter().take_while(|s| s.dim <= last_dim) {
+            last = stage;
             for _ in 0..self.rounds {
                 let map: Vec<u32> = nearest.iter().map(|&(i, _)| i).collect();
-                r = em::procrustes(&stage.x, &stage.y_sub, stage.dim, &map);
+                let y_sub = &stage.y_sub[..queries(stage) * stage.dim];
+                r = em::procrustes(&stage.x, y_sub, stage.dim, &map);
                 nearest = nearest_of(stage, &r);
             }
         }
-        let last = &self.stages[self.stages.len() - 1];
         let mean =
             |d: &[(u32, f64)]| d.iter().map(|&(_, d2)| d2).sum::<f64>() / d.len().max(1) as f64;
-        let moved = em::transform(&r, last.dim, &last.y_sub);
+        let moved = em::transform(&r, last.dim, &last.y_sub[..queries(last) * last.dim]);
         let back = NearestNeighbors::new(&moved, last.dim).nearest_batch(&last.x_sub);
         Refined {
             residual: mean(&nearest) + mean(&back),

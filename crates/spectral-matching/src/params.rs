@@ -74,9 +74,25 @@ pub struct SmParams {
     pub refine_rounds: usize,
     /// Choose the finalists by refining every trial registration against
     /// X's subsample and keeping the smallest residuals, instead of by the
-    /// trials' likelihood (default false: it more than doubles SM's time;
-    /// what it does is in docs/results.md).
+    /// trials' likelihood (default true; what it does is in
+    /// docs/results.md).
     pub screening: bool,
+    /// Dimension up to which the screening refines each trial (default 11:
+    /// the refinement's first two steps beyond `k`, which choose as the
+    /// whole refinement does on the default dataset at two thirds of its
+    /// cost; stopping after one step chose head-tail exchanges on the
+    /// quadruped's holes, docs/results.md).
+    pub screening_k: usize,
+    /// Points of Y's subsample whose nearest points the screening searches
+    /// (the first of its farthest-point order; default all of it, 2000).
+    pub screening_points: usize,
+    /// Trial registrations, the best screened (or without screening the
+    /// most likely), registered in full and refined against every vertex
+    /// of X, the smallest residual winning (default 1: the screening's
+    /// residual chooses better than the whole refinement's on the default
+    /// dataset, docs/results.md; SM before the screening is `screening =
+    /// false, finalists = 4`).
+    pub finalists: usize,
 }
 
 impl Default for SmParams {
@@ -94,7 +110,10 @@ impl Default for SmParams {
             refine_k: 16,
             refine_step: 3,
             refine_rounds: 2,
-            screening: false,
+            screening: true,
+            screening_k: 11,
+            screening_points: crate::SAMPLE_POINTS,
+            finalists: 1,
         }
     }
 }
@@ -144,6 +163,35 @@ impl SmParams {
         }
         if self.refine_step == 0 {
             return MatchError::invalid_parameter("refine_step", "at least 1".into());
+        }
+        if !(self.k..=self.refine_k).contains(&self.screening_k) {
+            return MatchError::invalid_parameter(
+                "screening_k",
+                format!(
+                    "must lie in k..=refine_k ({}..={}), got {}",
+                    self.k, self.refine_k, self.screening_k
+                ),
+            );
+        }
+        if !(16..=crate::SAMPLE_POINTS).contains(&self.screening_points) {
+            return MatchError::invalid_parameter(
+                "screening_points",
+                format!(
+                    "must lie in 16..={}, got {}",
+                    crate::SAMPLE_POINTS,
+                    self.screening_points
+                ),
+            );
+        }
+        if !(1..=crate::CANDIDATES).contains(&self.finalists) {
+            return MatchError::invalid_parameter(
+                "finalists",
+                format!(
+                    "must lie in 1..={}, got {}",
+                    crate::CANDIDATES,
+                    self.finalists
+                ),
+            );
         }
         Ok(())
     }

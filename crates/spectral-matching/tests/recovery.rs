@@ -35,14 +35,16 @@ fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
             .unwrap()
             .map;
         let (sx, sy) = (Shape::new("x", x.clone()), Shape::new("y", y));
-        let screening = SmParams {
-            screening: true,
+        // SM as it was before the screening.
+        let unscreened = SmParams {
+            screening: false,
+            finalists: 4,
             ..SmParams::default()
         };
         for m in [
             SpectralMatcher::sm1(SmParams::default()).unwrap(),
             SpectralMatcher::sm2(SmParams::default()).unwrap(),
-            SpectralMatcher::sm1(screening).unwrap(),
+            SpectralMatcher::sm1(unscreened).unwrap(),
         ] {
             let corr = m.correspond(&sx, &sy).unwrap();
             let map = corr.vertex_map(&x).unwrap();
@@ -86,6 +88,44 @@ fn bad_parameters_are_named() {
             e,
             MatchError::InvalidParameter {
                 name: "outliers",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    // The screening stops between `k` and `refine_k`.
+    for (k, refine_k, screening_k, ok) in [(5, 16, 4, false), (5, 16, 17, false), (5, 16, 8, true)]
+    {
+        let r = SpectralMatcher::sm1(SmParams {
+            k,
+            refine_k,
+            screening_k,
+            ..SmParams::default()
+        });
+        match r {
+            Ok(_) => assert!(ok, "screening_k {screening_k} accepted"),
+            Err(e) => assert!(
+                !ok && matches!(
+                    e,
+                    MatchError::InvalidParameter {
+                        name: "screening_k",
+                        ..
+                    }
+                ),
+                "{e:?}"
+            ),
+        }
+    }
+    let e = SpectralMatcher::sm1(SmParams {
+        screening_points: 5,
+        ..SmParams::default()
+    })
+    .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            MatchError::InvalidParameter {
+                name: "screening_points",
                 ..
             }
         ),
