@@ -88,10 +88,10 @@ pub struct SmParams {
     pub screening_points: usize,
     /// Trial registrations, the best screened (or without screening the
     /// most likely), registered in full and refined against every vertex
-    /// of X, the smallest residual winning (default 1: the screening's
-    /// residual chooses better than the whole refinement's on the default
-    /// dataset, docs/results.md; SM before the screening is `screening =
-    /// false, finalists = 4`).
+    /// of X, the smallest residual winning (default 2: one was as good on
+    /// the default dataset but chose front-back exchanges on three of the
+    /// reconstruction's david pairs, docs/results.md; SM before the
+    /// screening is `screening = false, finalists = 4`).
     pub finalists: usize,
 }
 
@@ -113,7 +113,7 @@ impl Default for SmParams {
             screening: true,
             screening_k: 11,
             screening_points: crate::SAMPLE_POINTS,
-            finalists: 1,
+            finalists: 2,
         }
     }
 }
