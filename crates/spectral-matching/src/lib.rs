@@ -318,7 +318,7 @@ impl Matcher for SpectralMatcher {
                 what: "alignment of the embeddings",
             });
         };
-        let (r, residual) = (refined.r, refined.residual);
+        let Refined { r, residual } = refined;
         let map = refinement.assign(&r);
         Ok(Correspondence::dense(&map)
             .with_diagnostic("alignment_cost", a.cost)
@@ -369,6 +369,14 @@ struct Stage {
     /// Over `x_sub`, when the parameters ask for screening up to this
     /// stage's dimension.
     sub_tree: Option<NearestNeighbors>,
+}
+
+impl Stage {
+    /// The first `points` rows of Y's subsample (all of them if fewer).
+    fn y_queries(&self, points: usize) -> &[f64] {
+        let rows = (self.y_sub.len() / self.dim).min(points);
+        &self.y_sub[..rows * self.dim]
+    }
 }
 
 impl Refinement {
@@ -438,10 +446,8 @@ impl Refinement {
     /// is `None`), from the first `cut.points` of Y's subsample.
     fn refine(&self, mut r: Vec<f64>, cut: Option<Cut>) -> Refined {
         let points = cut.map_or(usize::MAX, |c| c.points);
-        let queries = |stage: &Stage| -> usize { (stage.y_sub.len() / stage.dim).min(points) };
         let nearest_of = |stage: &Stage, r: &[f64]| -> Vec<(u32, f64)> {
-            let y_sub = &stage.y_sub[..queries(stage) * stage.dim];
-            let moved = em::transform(r, stage.dim, y_sub);
+            let moved = em::transform(r, stage.dim, stage.y_queries(points));
             let Some(sub_tree) = stage.sub_tree.as_ref().filter(|_| cut.is_some()) else {
                 return stage.tree.nearest_batch(&moved);
             };
@@ -458,14 +464,13 @@ impl Refinement {
             last = stage;
             for _ in 0..self.rounds {
                 let map: Vec<u32> = nearest.iter().map(|&(i, _)| i).collect();
-                let y_sub = &stage.y_sub[..queries(stage) * stage.dim];
-                r = em::procrustes(&stage.x, y_sub, stage.dim, &map);
+                r = em::procrustes(&stage.x, stage.y_queries(points), stage.dim, &map);
                 nearest = nearest_of(stage, &r);
             }
         }
         let mean =
             |d: &[(u32, f64)]| d.iter().map(|&(_, d2)| d2).sum::<f64>() / d.len().max(1) as f64;
-        let moved = em::transform(&r, last.dim, &last.y_sub[..queries(last) * last.dim]);
+        let moved = em::transform(&r, last.dim, last.y_queries(points));
         let back = NearestNeighbors::new(&moved, last.dim).nearest_batch(&last.x_sub);
         Refined {
             residual: mean(&nearest) + mean(&back),

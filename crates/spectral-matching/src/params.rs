@@ -121,12 +121,7 @@ impl Default for SmParams {
 impl SmParams {
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), MatchError> {
-        if !(1..=64).contains(&self.k) {
-            return MatchError::invalid_parameter(
-                "k",
-                format!("must lie in 1..=64, got {}", self.k),
-            );
-        }
+        within("k", self.k, 1..=64)?;
         if self.bins < 8 {
             return MatchError::invalid_parameter("bins", format!("at least 8, got {}", self.bins));
         }
@@ -142,16 +137,7 @@ impl SmParams {
                 format!("must lie in [0, 1), got {}", self.outliers),
             );
         }
-        if !(16..=crate::SAMPLE_POINTS).contains(&self.em_points) {
-            return MatchError::invalid_parameter(
-                "em_points",
-                format!(
-                    "must lie in 16..={}, got {}",
-                    crate::SAMPLE_POINTS,
-                    self.em_points
-                ),
-            );
-        }
+        within("em_points", self.em_points, 16..=crate::SAMPLE_POINTS)?;
         if self.refine_k < self.k || self.refine_k > 64 {
             return MatchError::invalid_parameter(
                 "refine_k",
@@ -173,26 +159,30 @@ impl SmParams {
                 ),
             );
         }
-        if !(16..=crate::SAMPLE_POINTS).contains(&self.screening_points) {
-            return MatchError::invalid_parameter(
-                "screening_points",
-                format!(
-                    "must lie in 16..={}, got {}",
-                    crate::SAMPLE_POINTS,
-                    self.screening_points
-                ),
-            );
-        }
-        if !(1..=crate::CANDIDATES).contains(&self.finalists) {
-            return MatchError::invalid_parameter(
-                "finalists",
-                format!(
-                    "must lie in 1..={}, got {}",
-                    crate::CANDIDATES,
-                    self.finalists
-                ),
-            );
-        }
-        Ok(())
+        within(
+            "screening_points",
+            self.screening_points,
+            16..=crate::SAMPLE_POINTS,
+        )?;
+        within("finalists", self.finalists, 1..=crate::CANDIDATES)
     }
+}
+
+/// `Ok` if `value` lies in `range`, else the error naming the field.
+fn within(
+    name: &'static str,
+    value: usize,
+    range: std::ops::RangeInclusive<usize>,
+) -> Result<(), MatchError> {
+    if range.contains(&value) {
+        return Ok(());
+    }
+    MatchError::invalid_parameter(
+        name,
+        format!(
+            "must lie in {}..={}, got {value}",
+            range.start(),
+            range.end()
+        ),
+    )
 }

@@ -67,70 +67,62 @@ fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
     }
 }
 
+/// The field that validation names when it refuses `params`.
+fn refused(params: SmParams) -> &'static str {
+    match SpectralMatcher::sm1(params) {
+        Err(MatchError::InvalidParameter { name, .. }) => name,
+        Err(e) => panic!("refused for another reason: {e:?}"),
+        Ok(_) => panic!("accepted"),
+    }
+}
+
 #[test]
 fn bad_parameters_are_named() {
-    let e = SpectralMatcher::sm1(SmParams {
-        k: 0,
-        ..SmParams::default()
-    })
-    .unwrap_err();
-    assert!(
-        matches!(e, MatchError::InvalidParameter { name: "k", .. }),
-        "{e:?}"
-    );
-    let e = SpectralMatcher::sm2(SmParams {
-        outliers: 1.0,
-        ..SmParams::default()
-    })
-    .unwrap_err();
-    assert!(
-        matches!(
-            e,
-            MatchError::InvalidParameter {
-                name: "outliers",
-                ..
-            }
-        ),
-        "{e:?}"
-    );
+    let defaults = SmParams::default;
+    assert_eq!(refused(SmParams { k: 0, ..defaults() }), "k");
+    assert!(matches!(
+        SpectralMatcher::sm2(SmParams {
+            outliers: 1.0,
+            ..defaults()
+        }),
+        Err(MatchError::InvalidParameter {
+            name: "outliers",
+            ..
+        })
+    ));
     // The screening stops between `k` and `refine_k`.
-    for (k, refine_k, screening_k, ok) in [(5, 16, 4, false), (5, 16, 17, false), (5, 16, 8, true)]
-    {
-        let r = SpectralMatcher::sm1(SmParams {
-            k,
-            refine_k,
-            screening_k,
-            ..SmParams::default()
-        });
-        match r {
-            Ok(_) => assert!(ok, "screening_k {screening_k} accepted"),
-            Err(e) => assert!(
-                !ok && matches!(
-                    e,
-                    MatchError::InvalidParameter {
-                        name: "screening_k",
-                        ..
-                    }
-                ),
-                "{e:?}"
-            ),
-        }
+    for screening_k in [4, 17] {
+        assert_eq!(
+            refused(SmParams {
+                screening_k,
+                ..defaults()
+            }),
+            "screening_k"
+        );
     }
-    let e = SpectralMatcher::sm1(SmParams {
-        screening_points: 5,
-        ..SmParams::default()
-    })
-    .unwrap_err();
     assert!(
-        matches!(
-            e,
-            MatchError::InvalidParameter {
-                name: "screening_points",
-                ..
-            }
-        ),
-        "{e:?}"
+        SpectralMatcher::sm1(SmParams {
+            screening_k: 8,
+            ..defaults()
+        })
+        .is_ok()
     );
+    assert_eq!(
+        refused(SmParams {
+            screening_points: 5,
+            ..defaults()
+        }),
+        "screening_points"
+    );
+    for finalists in [0, spectral_matching::CANDIDATES + 1] {
+        assert_eq!(
+            refused(SmParams {
+                finalists,
+                ..defaults()
+            }),
+            "finalists"
+        );
+    }
 }
 
 #[test]
