@@ -2,23 +2,25 @@
 //!
 //! The Krylov basis `V` grows a block of `b` vectors at a time: for the last block
 //! `X`, `W = A X` is orthogonalized against all of `V` by block classical
-//! Gram-Schmidt applied twice (CGS2, matrix-matrix products), then column by
-//! column inside the block. Full reorthogonalization keeps `T = V^T A V` exact, so
-//! the Rayleigh-Ritz step is a dense symmetric eigenproblem on `T`. The residual of
-//! a Ritz pair `(theta, V s)` is `||R s_last||`, with `R` the coupling to the next
-//! block. When the wanted pairs have not converged, the best Ritz vectors are kept
-//! and the basis grows again from the residual block (Wu & Simon's thick restart,
-//! in block form). A block whose columns become linearly dependent (an invariant
-//! subspace, common on symmetric shapes with repeated eigenvalues) is completed with
-//! fresh pseudo-random directions, so the iteration never stalls.
+//! Gram-Schmidt applied twice (CGS2, matrix-matrix products), then inside the
+//! block by Cholesky QR (column by column when the block is ill-conditioned).
+//! Full reorthogonalization keeps `T = V^T A V` exact, so the Rayleigh-Ritz
+//! step is a dense symmetric eigenproblem on `T`. The residual of a Ritz pair
+//! `(theta, V s)` is `||R s_last||`, with `R` the coupling to the next block.
+//! When the wanted pairs have not converged, the best Ritz vectors are kept and
+//! the basis grows again from the residual block (Wu & Simon's thick restart,
+//! in block form). A block whose columns become linearly dependent (an
+//! invariant subspace, common on symmetric shapes with repeated eigenvalues) is
+//! completed with fresh pseudo-random directions, so the iteration never stalls.
 //!
 //! Blocks matter for speed: `A` is usually a pair of sparse triangular solves,
 //! whose cost per vector falls sharply with several right-hand sides, and the
 //! orthogonalization runs as matrix-matrix products.
 
 use crate::error::{MeshError, Result};
+use crate::spectral::tall_skinny::{at_b, column_norms, mul_right_in_place, sub_a_b};
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
+use faer::{Accum, Mat, MatMut, MatRef, Side};
 
 /// A symmetric operator on the orthogonal complement of a known subspace.
 pub trait SymmetricOperator: Sync {
@@ -71,59 +73,6 @@ fn pseudo_random(n: usize, seed: u64) -> impl Iterator<Item = f64> {
     })
 }
 
-/// Orthogonalize the columns of `w` against the (orthonormal) columns of `v`,
-/// twice, accumulating the coefficients into `h` (`v.ncols() x w.ncols()`).
-/// Rows per task in the tall-skinny products below.
-const CHUNK: usize = 4096;
-
-/// `h = v^T w`, split over row chunks in parallel. faer runs this shape (a long
-/// inner dimension, a narrow output) on one thread; the chunked form was 1.8
-/// times faster here at 52,000 x 200 times 52,000 x 8.
-fn at_b(v: MatRef<'_, f64>, w: MatRef<'_, f64>, mut h: MatMut<'_, f64>) {
-    use rayon::prelude::*;
-    let n = v.nrows();
-    let parts: Vec<Mat<f64>> = (0..n.div_ceil(CHUNK))
-        .into_par_iter()
-        .map(|c| {
-            let (r0, r1) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
-            let mut part = Mat::<f64>::zeros(v.ncols(), w.ncols());
-            matmul(
-                part.as_mut(),
-                Accum::Replace,
-                v.get(r0..r1, ..).transpose(),
-                w.get(r0..r1, ..),
-                1.0,
-                Par::Seq,
-            );
-            part
-        })
-        .collect();
-    h.fill(0.0);
-    for p in parts {
-        h += p;
-    }
-}
-
-/// `w -= v h`, split over row chunks in parallel (1.6 times faster than faer's
-/// own parallel product for this shape here).
-fn sub_a_b(mut w: MatMut<'_, f64>, v: MatRef<'_, f64>, h: MatRef<'_, f64>) {
-    use rayon::prelude::*;
-    let mut chunks = Vec::new();
-    let mut rest = w.rb_mut();
-    let mut r0 = 0;
-    while rest.nrows() > 0 {
-        let len = CHUNK.min(rest.nrows());
-        let (head, tail) = rest.split_at_row_mut(len);
-        chunks.push((r0, head));
-        rest = tail;
-        r0 += len;
-    }
-    chunks.into_par_iter().for_each(|(r0, part)| {
-        let r1 = r0 + part.nrows();
-        matmul(part, Accum::Add, v.get(r0..r1, ..), h, -1.0, Par::Seq);
-    });
-}
-
 /// A second Gram-Schmidt pass runs when the first left less than this fraction
 /// of a column's norm.
 ///
@@ -158,8 +107,7 @@ fn block_cgs2(
     mut h: MatMut<'_, f64>,
     reorth: f64,
 ) -> Vec<f64> {
-    let norms =
-        |w: MatRef<'_, f64>| -> Vec<f64> { (0..w.ncols()).map(|j| w.col(j).norm_l2()).collect() };
+    let norms = column_norms;
     let before = norms(w.rb());
     if v.ncols() == 0 {
         h.fill(0.0);
@@ -186,8 +134,85 @@ fn block_cgs2(
 
 use faer::reborrow::{Reborrow, ReborrowMut};
 
+/// A block whose columns each keep at least this fraction of their norm against
+/// the earlier ones (so its condition number is at most about its inverse) is
+/// orthonormalized by Cholesky QR; below it, column by column.
+const CHOLESKY_QR_RATIO: f64 = 1e-3;
+
+/// The upper-triangular Cholesky factor `R` of a small symmetric `g = R^T R`,
+/// or `None` if a pivot is not positive.
+fn small_cholesky(g: MatRef<'_, f64>) -> Option<Mat<f64>> {
+    let b = g.nrows();
+    let mut r = Mat::<f64>::zeros(b, b);
+    for j in 0..b {
+        for i in 0..=j {
+            let dot: f64 = (0..i).map(|p| r[(p, i)] * r[(p, j)]).sum();
+            let x = g[(i, j)] - dot;
+            if i == j {
+                // Not positive, or NaN.
+                if x.is_nan() || x <= 0.0 {
+                    return None;
+                }
+                r[(j, j)] = x.sqrt();
+            } else {
+                r[(i, j)] = x / r[(i, i)];
+            }
+        }
+    }
+    Some(r)
+}
+
+/// The inverse of an upper-triangular matrix with a nonzero diagonal.
+fn upper_inverse(r: MatRef<'_, f64>) -> Mat<f64> {
+    let b = r.nrows();
+    let mut inv = Mat::<f64>::zeros(b, b);
+    for j in 0..b {
+        inv[(j, j)] = 1.0 / r[(j, j)];
+        for i in (0..j).rev() {
+            let s: f64 = (i + 1..=j).map(|p| r[(i, p)] * inv[(p, j)]).sum();
+            inv[(i, j)] = -s / r[(i, i)];
+        }
+    }
+    inv
+}
+
+/// Cholesky QR, twice (Yamamoto et al.'s CholeskyQR2): `w = Q R` with the
+/// Gram matrix `w^T w = R^T R`, so `Q = w R^-1`, and once more on `Q` to
+/// restore orthogonality to working precision. Two Gram products and two
+/// multiplications by a small matrix instead of `b (b - 1)` column
+/// operations. Returns `false`, leaving `w` untouched, when a column keeps
+/// less than [`CHOLESKY_QR_RATIO`] (times its fraction `kept` from the
+/// orthogonalization against the basis) of its norm against the earlier ones.
+fn cholesky_qr2(mut w: MatMut<'_, f64>, mut r: MatMut<'_, f64>, kept: &[f64]) -> bool {
+    let b = w.ncols();
+    let mut g = Mat::<f64>::zeros(b, b);
+    at_b(w.rb(), w.rb(), g.as_mut());
+    let Some(r1) = small_cholesky(g.as_ref()) else {
+        return false;
+    };
+    let independent = (0..b).all(|c| {
+        let norm = g[(c, c)].sqrt();
+        norm > 0.0 && kept.get(c).copied().unwrap_or(1.0) * r1[(c, c)] / norm >= CHOLESKY_QR_RATIO
+    });
+    if !independent {
+        return false;
+    }
+    mul_right_in_place(w.rb_mut(), upper_inverse(r1.as_ref()).as_ref());
+    at_b(w.rb(), w.rb(), g.as_mut());
+    let Some(r2) = small_cholesky(g.as_ref()) else {
+        // Not seen (the first pass leaves w orthonormal to about 1e-10):
+        // undo it and let the caller orthonormalize column by column.
+        mul_right_in_place(w, r1.as_ref());
+        return false;
+    };
+    mul_right_in_place(w.rb_mut(), upper_inverse(r2.as_ref()).as_ref());
+    r.copy_from(&r2 * &r1);
+    true
+}
+
 /// Orthonormalize the columns of `w` in place (already orthogonal to `v`), writing
-/// the upper-triangular coupling into `r`. A column that vanishes is replaced by
+/// the upper-triangular coupling into `r`: by [`cholesky_qr2`] when the block is
+/// well conditioned, else column by column. A column that vanishes is replaced by
 /// a fresh direction orthogonal to `v` and the earlier columns, with a zero row in
 /// `r`. `seed` makes the replacements reproducible.
 fn orthonormalize_block(
@@ -198,6 +223,9 @@ fn orthonormalize_block(
     kept: &[f64],
     seed: &mut u64,
 ) {
+    if cholesky_qr2(w.rb_mut(), r.rb_mut(), kept) {
+        return;
+    }
     let b = w.ncols();
     let n = w.nrows();
     r.fill(0.0);
@@ -442,6 +470,80 @@ mod tests {
             }
         }
         fn project(&self, _x: MatMut<'_, f64>) {}
+    }
+
+    fn block(n: usize, b: usize) -> Mat<f64> {
+        let mut w = Mat::<f64>::zeros(n, b);
+        for c in 0..b {
+            for (i, x) in pseudo_random(n, 7 + c as u64).enumerate() {
+                w[(i, c)] = x;
+            }
+        }
+        w
+    }
+
+    #[test]
+    fn cholesky_qr_factors_a_well_conditioned_block() {
+        let w = block(3000, 8);
+        let mut q = w.clone();
+        let mut r = Mat::<f64>::zeros(8, 8);
+        assert!(cholesky_qr2(q.as_mut(), r.as_mut(), &[1.0; 8]));
+        assert!(orthogonality(q.as_ref()) < 1e-14);
+        assert!((&q * &r - &w).norm_max() < 1e-13);
+        for i in 0..8 {
+            assert!(r[(i, i)] > 0.0);
+            for j in 0..i {
+                assert_eq!(r[(i, j)], 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn an_ill_conditioned_block_is_left_to_the_column_path() {
+        // Column 5 nearly a copy of column 2: it keeps 1e-5 of its norm.
+        let mut w = block(3000, 8);
+        for i in 0..3000 {
+            w[(i, 5)] = w[(i, 2)] + 1e-5 * w[(i, 5)];
+        }
+        let mut q = w.clone();
+        let mut r = Mat::<f64>::zeros(8, 8);
+        assert!(!cholesky_qr2(q.as_mut(), r.as_mut(), &[1.0; 8]));
+        assert_eq!(q, w, "a refused block is left as it was");
+        // A block that the basis had already thinned (kept 1e-2 of its
+        // norm) is refused at a milder dependence within it.
+        let mut w = block(3000, 8);
+        for i in 0..3000 {
+            w[(i, 5)] = w[(i, 2)] + 0.05 * w[(i, 5)];
+        }
+        let mut kept = [1.0; 8];
+        assert!(cholesky_qr2(w.clone().as_mut(), r.as_mut(), &kept));
+        kept[5] = 1e-2;
+        assert!(!cholesky_qr2(w.clone().as_mut(), r.as_mut(), &kept));
+        // Both go column by column, and come out orthonormal.
+        let op = Diag(vec![1.0; 3000]);
+        let empty = Mat::<f64>::zeros(3000, 0);
+        let mut seed = 0;
+        orthonormalize_block(
+            &op,
+            empty.as_ref(),
+            w.as_mut(),
+            r.as_mut(),
+            &kept,
+            &mut seed,
+        );
+        assert!(orthogonality(w.as_ref()) < 1e-13);
+    }
+
+    fn orthogonality(q: MatRef<'_, f64>) -> f64 {
+        let g = q.transpose() * q;
+        let mut worst = 0.0f64;
+        for i in 0..g.nrows() {
+            for j in 0..g.ncols() {
+                let want = if i == j { 1.0 } else { 0.0 };
+                worst = worst.max((g[(i, j)] - want).abs());
+            }
+        }
+        worst
     }
 
     #[test]

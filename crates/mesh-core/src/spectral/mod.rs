@@ -12,6 +12,7 @@ pub mod lanczos;
 pub mod laplacian;
 pub mod sparse;
 pub mod spectrum;
+pub mod tall_skinny;
 
 pub use cholesky::Cholesky;
 pub use laplacian::{LaplacianKind, Operator};
