@@ -157,12 +157,7 @@ impl Default for FmParams {
 impl FmParams {
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), MatchError> {
-        if !(2..=40).contains(&self.k_init) {
-            return MatchError::invalid_parameter(
-                "k_init",
-                format!("must lie in 2..=40, got {}", self.k_init),
-            );
-        }
+        MatchError::check_range("k_init", self.k_init, 2..=40)?;
         if !(self.k_init..=300).contains(&self.k_max) {
             return MatchError::invalid_parameter(
                 "k_max",
@@ -253,24 +248,14 @@ impl FmParams {
                 format!("must be > 1 (infinity: off), got {}", self.denoise_ratio),
             );
         }
-        if self.denoise_steps == 0 || self.denoise_steps > 1000 {
-            return MatchError::invalid_parameter(
-                "denoise_steps",
-                format!("must lie in 1..=1000, got {}", self.denoise_steps),
-            );
-        }
+        MatchError::check_range("denoise_steps", self.denoise_steps, 1..=1000)?;
         if self.unmix_above.is_nan() || self.unmix_above < 0.0 {
             return MatchError::invalid_parameter(
                 "unmix_above",
                 format!("must be >= 0 (0.5 or more: off), got {}", self.unmix_above),
             );
         }
-        if self.precise_rings > 4 {
-            return MatchError::invalid_parameter(
-                "precise_rings",
-                format!("must lie in 0..=4, got {}", self.precise_rings),
-            );
-        }
+        MatchError::check_range("precise_rings", self.precise_rings, 0..=4)?;
         if self.precise_rounds == 0 {
             return MatchError::invalid_parameter(
                 "precise_rounds",

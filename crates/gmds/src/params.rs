@@ -55,30 +55,15 @@ impl Default for GmdsParams {
 impl GmdsParams {
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), MatchError> {
-        if !(3..=1000).contains(&self.points) {
-            return MatchError::invalid_parameter(
-                "points",
-                format!("must lie in 3..=1000, got {}", self.points),
-            );
-        }
-        if !(100..=6000).contains(&self.coarse_vertices) {
-            return MatchError::invalid_parameter(
-                "coarse_vertices",
-                format!("must lie in 100..=6000, got {}", self.coarse_vertices),
-            );
-        }
+        MatchError::check_range("points", self.points, 3..=1000)?;
+        MatchError::check_range("coarse_vertices", self.coarse_vertices, 100..=6000)?;
         if !(2..=self.points).contains(&self.init_points) || self.init_points > 12 {
             return MatchError::invalid_parameter(
                 "init_points",
                 format!("must lie in 2..=min(12, points), got {}", self.init_points),
             );
         }
-        if !(2..=200).contains(&self.init_candidates) {
-            return MatchError::invalid_parameter(
-                "init_candidates",
-                format!("must lie in 2..=200, got {}", self.init_candidates),
-            );
-        }
+        MatchError::check_range("init_candidates", self.init_candidates, 2..=200)?;
         if self.max_nodes == 0 {
             return MatchError::invalid_parameter("max_nodes", "must be at least 1".into());
         }

@@ -60,30 +60,15 @@ impl Default for LbParams {
 impl LbParams {
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), MatchError> {
-        if !(1..=16).contains(&self.k) {
-            return MatchError::invalid_parameter(
-                "k",
-                format!("must lie in 1..=16, got {}", self.k),
-            );
-        }
-        if !(2..=64).contains(&self.points) {
-            return MatchError::invalid_parameter(
-                "points",
-                format!("must lie in 2..=64, got {}", self.points),
-            );
-        }
+        MatchError::check_range("k", self.k, 1..=16)?;
+        MatchError::check_range("points", self.points, 2..=64)?;
         if self.pool < 2 {
             return MatchError::invalid_parameter(
                 "pool",
                 format!("must be at least 2, got {}", self.pool),
             );
         }
-        if !(1..=64).contains(&self.candidates) {
-            return MatchError::invalid_parameter(
-                "candidates",
-                format!("must lie in 1..=64, got {}", self.candidates),
-            );
-        }
+        MatchError::check_range("candidates", self.candidates, 1..=64)?;
         if !(self.distortion_weight >= 0.0 && self.distortion_weight.is_finite()) {
             return MatchError::invalid_parameter(
                 "distortion_weight",

@@ -121,7 +121,7 @@ impl Default for SmParams {
 impl SmParams {
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), MatchError> {
-        within("k", self.k, 1..=64)?;
+        MatchError::check_range("k", self.k, 1..=64)?;
         if self.bins < 8 {
             return MatchError::invalid_parameter("bins", format!("at least 8, got {}", self.bins));
         }
@@ -137,7 +137,7 @@ impl SmParams {
                 format!("must lie in [0, 1), got {}", self.outliers),
             );
         }
-        within("em_points", self.em_points, 16..=crate::SAMPLE_POINTS)?;
+        MatchError::check_range("em_points", self.em_points, 16..=crate::SAMPLE_POINTS)?;
         if self.refine_k < self.k || self.refine_k > 64 {
             return MatchError::invalid_parameter(
                 "refine_k",
@@ -159,30 +159,11 @@ impl SmParams {
                 ),
             );
         }
-        within(
+        MatchError::check_range(
             "screening_points",
             self.screening_points,
             16..=crate::SAMPLE_POINTS,
         )?;
-        within("finalists", self.finalists, 1..=crate::CANDIDATES)
+        MatchError::check_range("finalists", self.finalists, 1..=crate::CANDIDATES)
     }
-}
-
-/// `Ok` if `value` lies in `range`, else the error naming the field.
-fn within(
-    name: &'static str,
-    value: usize,
-    range: std::ops::RangeInclusive<usize>,
-) -> Result<(), MatchError> {
-    if range.contains(&value) {
-        return Ok(());
-    }
-    MatchError::invalid_parameter(
-        name,
-        format!(
-            "must lie in {}..={}, got {value}",
-            range.start(),
-            range.end()
-        ),
-    )
 }

@@ -115,4 +115,44 @@ impl MatchError {
     pub fn invalid_parameter<T>(name: &'static str, reason: String) -> Result<T, MatchError> {
         Err(MatchError::InvalidParameter { name, reason })
     }
+
+    /// `Ok` if the parameter `name`'s `value` lies in `range`, else its
+    /// [`MatchError::InvalidParameter`] ("must lie in 2..=40, got 41").
+    pub fn check_range(
+        name: &'static str,
+        value: usize,
+        range: std::ops::RangeInclusive<usize>,
+    ) -> Result<(), MatchError> {
+        if range.contains(&value) {
+            return Ok(());
+        }
+        MatchError::invalid_parameter(
+            name,
+            format!(
+                "must lie in {}..={}, got {value}",
+                range.start(),
+                range.end()
+            ),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn check_range_takes_both_ends_and_names_the_field() {
+        assert!(MatchError::check_range("k", 2, 2..=40).is_ok());
+        assert!(MatchError::check_range("k", 40, 2..=40).is_ok());
+        for bad in [1, 41] {
+            match MatchError::check_range("k_init", bad, 2..=40) {
+                Err(MatchError::InvalidParameter { name, reason }) => {
+                    assert_eq!(name, "k_init");
+                    assert_eq!(reason, format!("must lie in 2..=40, got {bad}"));
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+    }
 }
