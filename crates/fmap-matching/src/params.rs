@@ -170,15 +170,12 @@ impl FmParams {
                 "must be at least 1".into(),
             );
         }
-        if !(self.k_init..=self.k_max).contains(&self.select_size) {
-            return MatchError::invalid_parameter(
-                "select_size",
-                format!(
-                    "must lie in k_init..=k_max ({}..={}), got {}",
-                    self.k_init, self.k_max, self.select_size
-                ),
-            );
-        }
+        MatchError::check_range_of(
+            "select_size",
+            self.select_size,
+            self.k_init..=self.k_max,
+            "k_init..=k_max",
+        )?;
         if self.energies < 2 || self.descriptor_step == 0 || self.descriptor_step > self.energies {
             return MatchError::invalid_parameter(
                 "energies",

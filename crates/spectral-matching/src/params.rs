@@ -138,27 +138,16 @@ impl SmParams {
             );
         }
         MatchError::check_range("em_points", self.em_points, 16..=crate::SAMPLE_POINTS)?;
-        if self.refine_k < self.k || self.refine_k > 64 {
-            return MatchError::invalid_parameter(
-                "refine_k",
-                format!(
-                    "must lie in k..=64 ({}..=64), got {}",
-                    self.k, self.refine_k
-                ),
-            );
-        }
+        MatchError::check_range_of("refine_k", self.refine_k, self.k..=64, "k..=64")?;
         if self.refine_step == 0 {
             return MatchError::invalid_parameter("refine_step", "at least 1".into());
         }
-        if !(self.k..=self.refine_k).contains(&self.screening_k) {
-            return MatchError::invalid_parameter(
-                "screening_k",
-                format!(
-                    "must lie in k..=refine_k ({}..={}), got {}",
-                    self.k, self.refine_k, self.screening_k
-                ),
-            );
-        }
+        MatchError::check_range_of(
+            "screening_k",
+            self.screening_k,
+            self.k..=self.refine_k,
+            "k..=refine_k",
+        )?;
         MatchError::check_range(
             "screening_points",
             self.screening_points,

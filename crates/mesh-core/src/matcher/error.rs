@@ -135,6 +135,28 @@ impl MatchError {
             ),
         )
     }
+
+    /// [`MatchError::check_range`] for a range whose ends come from other
+    /// fields, which the message names as `bounds` before their values
+    /// ("must lie in k..=refine_k (5..=16), got 17").
+    pub fn check_range_of(
+        name: &'static str,
+        value: usize,
+        range: std::ops::RangeInclusive<usize>,
+        bounds: &str,
+    ) -> Result<(), MatchError> {
+        if range.contains(&value) {
+            return Ok(());
+        }
+        MatchError::invalid_parameter(
+            name,
+            format!(
+                "must lie in {bounds} ({}..={}), got {value}",
+                range.start(),
+                range.end()
+            ),
+        )
+    }
 }
 
 #[cfg(test)]
@@ -153,6 +175,14 @@ mod tests {
                 }
                 other => panic!("{other:?}"),
             }
+        }
+        assert!(MatchError::check_range_of("s", 16, 5..=16, "k..=refine_k").is_ok());
+        match MatchError::check_range_of("s", 17, 5..=16, "k..=refine_k") {
+            Err(MatchError::InvalidParameter { name, reason }) => {
+                assert_eq!(name, "s");
+                assert_eq!(reason, "must lie in k..=refine_k (5..=16), got 17");
+            }
+            other => panic!("{other:?}"),
         }
     }
 }
