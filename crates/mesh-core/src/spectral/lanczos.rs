@@ -18,7 +18,7 @@
 //! orthogonalization runs as matrix-matrix products.
 
 use crate::error::{MeshError, Result};
-use crate::spectral::tall_skinny::{at_b, column_norms, mul_right_in_place, sub_a_b};
+use crate::spectral::tall_skinny::{at_b, gram, mul_right_in_place, norms_of_gram, sub_a_b};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Side};
 
@@ -100,36 +100,40 @@ const DEPENDENT_RATIO: f64 = 1e-6;
 /// Orthogonalize the columns of `w` against the (orthonormal) columns of `v`,
 /// accumulating the coefficients into `h` (`v.ncols() x w.ncols()`), with a second
 /// pass when a column kept less than `reorth` of its norm. Returns, per column,
-/// the fraction of its norm that is left.
+/// the fraction of its norm that is left, and the Gram matrix `w^T w` of the
+/// result (from which those norms come, and which Cholesky QR goes on with).
 fn block_cgs2(
     v: MatRef<'_, f64>,
     mut w: MatMut<'_, f64>,
     mut h: MatMut<'_, f64>,
     reorth: f64,
-) -> Vec<f64> {
-    let norms = column_norms;
-    let before = norms(w.rb());
+) -> (Vec<f64>, Mat<f64>) {
+    let before_gram = gram(w.rb());
     if v.ncols() == 0 {
         h.fill(0.0);
-        return vec![1.0; w.ncols()];
+        return (vec![1.0; w.ncols()], before_gram);
     }
+    let before = norms_of_gram(before_gram.as_ref());
     at_b(v, w.rb(), h.rb_mut());
     sub_a_b(w.rb_mut(), v, h.rb());
-    let after = norms(w.rb());
-    let ratio = |a: &[f64]| -> Vec<f64> {
-        a.iter()
+    let ratio = |g: &Mat<f64>| -> Vec<f64> {
+        norms_of_gram(g.as_ref())
+            .iter()
             .zip(&before)
             .map(|(a, b)| if *b > 0.0 { a / b } else { 0.0 })
             .collect()
     };
-    if ratio(&after).iter().all(|&r| r >= reorth) {
-        return ratio(&after);
+    let after = gram(w.rb());
+    let kept = ratio(&after);
+    if kept.iter().all(|&r| r >= reorth) {
+        return (kept, after);
     }
     let mut h2 = Mat::<f64>::zeros(v.ncols(), w.ncols());
     at_b(v, w.rb(), h2.as_mut());
     sub_a_b(w.rb_mut(), v, h2.as_ref());
     h += &h2;
-    ratio(&norms(w.rb()))
+    let after = gram(w.rb());
+    (ratio(&after), after)
 }
 
 use faer::reborrow::{Reborrow, ReborrowMut};
@@ -180,14 +184,18 @@ fn upper_inverse(r: MatRef<'_, f64>) -> Mat<f64> {
 /// Gram matrix `w^T w = R^T R`, so `Q = w R^-1`, and once more on `Q` to
 /// restore orthogonality to working precision. Two Gram products and two
 /// multiplications by a small matrix instead of `b (b - 1)` column
-/// operations. Returns `false`, leaving `w` untouched, when a column keeps
+/// operations; `g` is `w^T w`, which the orthogonalization before has
+/// computed. Returns `false`, leaving `w` untouched, when a column keeps
 /// less than [`CHOLESKY_QR_RATIO`] (times its fraction `kept` from the
 /// orthogonalization against the basis) of its norm against the earlier ones.
-fn cholesky_qr2(mut w: MatMut<'_, f64>, mut r: MatMut<'_, f64>, kept: &[f64]) -> bool {
+fn cholesky_qr2(
+    mut w: MatMut<'_, f64>,
+    mut r: MatMut<'_, f64>,
+    kept: &[f64],
+    g: MatRef<'_, f64>,
+) -> bool {
     let b = w.ncols();
-    let mut g = Mat::<f64>::zeros(b, b);
-    at_b(w.rb(), w.rb(), g.as_mut());
-    let Some(r1) = small_cholesky(g.as_ref()) else {
+    let Some(r1) = small_cholesky(g) else {
         return false;
     };
     let independent = (0..b).all(|c| {
@@ -198,8 +206,7 @@ fn cholesky_qr2(mut w: MatMut<'_, f64>, mut r: MatMut<'_, f64>, kept: &[f64]) ->
         return false;
     }
     mul_right_in_place(w.rb_mut(), upper_inverse(r1.as_ref()).as_ref());
-    at_b(w.rb(), w.rb(), g.as_mut());
-    let Some(r2) = small_cholesky(g.as_ref()) else {
+    let Some(r2) = small_cholesky(gram(w.rb()).as_ref()) else {
         // Not seen (the first pass leaves w orthonormal to about 1e-10):
         // undo it and let the caller orthonormalize column by column.
         mul_right_in_place(w, r1.as_ref());
@@ -212,18 +219,19 @@ fn cholesky_qr2(mut w: MatMut<'_, f64>, mut r: MatMut<'_, f64>, kept: &[f64]) ->
 
 /// Orthonormalize the columns of `w` in place (already orthogonal to `v`), writing
 /// the upper-triangular coupling into `r`: by [`cholesky_qr2`] when the block is
-/// well conditioned, else column by column. A column that vanishes is replaced by
-/// a fresh direction orthogonal to `v` and the earlier columns, with a zero row in
-/// `r`. `seed` makes the replacements reproducible.
+/// well conditioned (`g` is `w^T w`), else column by column. A column that
+/// vanishes is replaced by a fresh direction orthogonal to `v` and the earlier
+/// columns, with a zero row in `r`. `seed` makes the replacements reproducible.
 fn orthonormalize_block(
     op: &dyn SymmetricOperator,
     v: MatRef<'_, f64>,
     mut w: MatMut<'_, f64>,
     mut r: MatMut<'_, f64>,
     kept: &[f64],
+    g: MatRef<'_, f64>,
     seed: &mut u64,
 ) {
-    if cholesky_qr2(w.rb_mut(), r.rb_mut(), kept) {
+    if cholesky_qr2(w.rb_mut(), r.rb_mut(), kept, g) {
         return;
     }
     let b = w.ncols();
@@ -312,7 +320,16 @@ pub fn largest_eigenpairs(
         op.project(x.rb_mut());
         let mut r = Mat::<f64>::zeros(b, b);
         let empty = Mat::<f64>::zeros(n, 0);
-        orthonormalize_block(op, empty.as_ref(), x, r.as_mut(), &[], &mut seed);
+        let g = gram(x.rb());
+        orthonormalize_block(
+            op,
+            empty.as_ref(),
+            x,
+            r.as_mut(),
+            &[],
+            g.as_ref(),
+            &mut seed,
+        );
     }
     let mut cur = b; // columns of V filled
     let mut matvecs = 0usize;
@@ -330,7 +347,7 @@ pub fn largest_eigenpairs(
             matvecs += b;
             op.project(w.as_mut());
             let mut h = Mat::<f64>::zeros(cur, b);
-            let kept = block_cgs2(
+            let (kept, g) = block_cgs2(
                 v.as_ref().get(.., 0..cur),
                 w.as_mut(),
                 h.as_mut(),
@@ -348,6 +365,7 @@ pub fn largest_eigenpairs(
                 w.as_mut(),
                 r.as_mut(),
                 &kept,
+                g.as_ref(),
                 &mut seed,
             );
             if cur == m {
@@ -487,7 +505,12 @@ mod tests {
         let w = block(3000, 8);
         let mut q = w.clone();
         let mut r = Mat::<f64>::zeros(8, 8);
-        assert!(cholesky_qr2(q.as_mut(), r.as_mut(), &[1.0; 8]));
+        assert!(cholesky_qr2(
+            q.as_mut(),
+            r.as_mut(),
+            &[1.0; 8],
+            gram(w.as_ref()).as_ref()
+        ));
         assert!(orthogonality(q.as_ref()) < 1e-14);
         assert!((&q * &r - &w).norm_max() < 1e-13);
         for i in 0..8 {
@@ -507,7 +530,12 @@ mod tests {
         }
         let mut q = w.clone();
         let mut r = Mat::<f64>::zeros(8, 8);
-        assert!(!cholesky_qr2(q.as_mut(), r.as_mut(), &[1.0; 8]));
+        assert!(!cholesky_qr2(
+            q.as_mut(),
+            r.as_mut(),
+            &[1.0; 8],
+            gram(w.as_ref()).as_ref()
+        ));
         assert_eq!(q, w, "a refused block is left as it was");
         // A block that the basis had already thinned (kept 1e-2 of its
         // norm) is refused at a milder dependence within it.
@@ -515,10 +543,21 @@ mod tests {
         for i in 0..3000 {
             w[(i, 5)] = w[(i, 2)] + 0.05 * w[(i, 5)];
         }
+        let g = gram(w.as_ref());
         let mut kept = [1.0; 8];
-        assert!(cholesky_qr2(w.clone().as_mut(), r.as_mut(), &kept));
+        assert!(cholesky_qr2(
+            w.clone().as_mut(),
+            r.as_mut(),
+            &kept,
+            g.as_ref()
+        ));
         kept[5] = 1e-2;
-        assert!(!cholesky_qr2(w.clone().as_mut(), r.as_mut(), &kept));
+        assert!(!cholesky_qr2(
+            w.clone().as_mut(),
+            r.as_mut(),
+            &kept,
+            g.as_ref()
+        ));
         // Both go column by column, and come out orthonormal.
         let op = Diag(vec![1.0; 3000]);
         let empty = Mat::<f64>::zeros(3000, 0);
@@ -529,6 +568,7 @@ mod tests {
             w.as_mut(),
             r.as_mut(),
             &kept,
+            g.as_ref(),
             &mut seed,
         );
         assert!(orthogonality(w.as_ref()) < 1e-13);

@@ -186,15 +186,20 @@ pub fn at_b(v: MatRef<'_, f64>, w: MatRef<'_, f64>, mut h: MatMut<'_, f64>) {
     }
 }
 
-/// The Euclidean norm of each column of `w`, from the diagonal of `w^T w`
-/// (the columns here are unit-scale Krylov vectors: no scaling against
-/// overflow is needed, which faer's careful `norm_l2` pays for at several
-/// times the cost).
-pub fn column_norms(w: MatRef<'_, f64>) -> Vec<f64> {
+/// The Gram matrix `w^T w` of a block.
+pub fn gram(w: MatRef<'_, f64>) -> Mat<f64> {
     let b = w.ncols();
     let mut g = Mat::<f64>::zeros(b, b);
     at_b(w, w, g.as_mut());
-    (0..b).map(|j| g[(j, j)].max(0.0).sqrt()).collect()
+    g
+}
+
+/// The Euclidean norm of each column of a block, from the diagonal of its
+/// Gram matrix `g` (the columns here are unit-scale Krylov vectors: no
+/// scaling against overflow is needed, which faer's careful `norm_l2` pays
+/// for at several times the cost).
+pub fn norms_of_gram(g: MatRef<'_, f64>) -> Vec<f64> {
+    (0..g.ncols()).map(|j| g[(j, j)].max(0.0).sqrt()).collect()
 }
 
 /// `w -= v h`.
@@ -267,7 +272,7 @@ mod tests {
                 "b = {b}"
             );
 
-            let norms = column_norms(w.as_ref());
+            let norms = norms_of_gram(gram(w.as_ref()).as_ref());
             for (j, got) in norms.iter().enumerate() {
                 let want = w.col(j).norm_l2();
                 assert!((got - want).abs() < 1e-12 * want, "b = {b}");
