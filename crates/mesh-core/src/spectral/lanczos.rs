@@ -18,7 +18,8 @@
 //! orthogonalization runs as matrix-matrix products.
 
 use crate::error::{MeshError, Result};
-use crate::spectral::tall_skinny::{at_b, gram, mul_right_in_place, norms_of_gram, sub_a_b};
+use crate::spectral::cholesky_qr::cholesky_qr2;
+use crate::spectral::tall_skinny::{at_b, gram, norms_of_gram, sub_a_b};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Side};
 
@@ -137,85 +138,6 @@ fn block_cgs2(
 }
 
 use faer::reborrow::{Reborrow, ReborrowMut};
-
-/// A block whose columns each keep at least this fraction of their norm against
-/// the earlier ones (so its condition number is at most about its inverse) is
-/// orthonormalized by Cholesky QR; below it, column by column.
-const CHOLESKY_QR_RATIO: f64 = 1e-3;
-
-/// The upper-triangular Cholesky factor `R` of a small symmetric `g = R^T R`,
-/// or `None` if a pivot is not positive.
-fn small_cholesky(g: MatRef<'_, f64>) -> Option<Mat<f64>> {
-    let b = g.nrows();
-    let mut r = Mat::<f64>::zeros(b, b);
-    for j in 0..b {
-        for i in 0..=j {
-            let dot: f64 = (0..i).map(|p| r[(p, i)] * r[(p, j)]).sum();
-            let x = g[(i, j)] - dot;
-            if i == j {
-                // Not positive, or NaN.
-                if x.is_nan() || x <= 0.0 {
-                    return None;
-                }
-                r[(j, j)] = x.sqrt();
-            } else {
-                r[(i, j)] = x / r[(i, i)];
-            }
-        }
-    }
-    Some(r)
-}
-
-/// The inverse of an upper-triangular matrix with a nonzero diagonal.
-fn upper_inverse(r: MatRef<'_, f64>) -> Mat<f64> {
-    let b = r.nrows();
-    let mut inv = Mat::<f64>::zeros(b, b);
-    for j in 0..b {
-        inv[(j, j)] = 1.0 / r[(j, j)];
-        for i in (0..j).rev() {
-            let s: f64 = (i + 1..=j).map(|p| r[(i, p)] * inv[(p, j)]).sum();
-            inv[(i, j)] = -s / r[(i, i)];
-        }
-    }
-    inv
-}
-
-/// Cholesky QR, twice (Yamamoto et al.'s CholeskyQR2): `w = Q R` with the
-/// Gram matrix `w^T w = R^T R`, so `Q = w R^-1`, and once more on `Q` to
-/// restore orthogonality to working precision. Two Gram products and two
-/// multiplications by a small matrix instead of `b (b - 1)` column
-/// operations; `g` is `w^T w`, which the orthogonalization before has
-/// computed. Returns `false`, leaving `w` untouched, when a column keeps
-/// less than [`CHOLESKY_QR_RATIO`] (times its fraction `kept` from the
-/// orthogonalization against the basis) of its norm against the earlier ones.
-fn cholesky_qr2(
-    mut w: MatMut<'_, f64>,
-    mut r: MatMut<'_, f64>,
-    kept: &[f64],
-    g: MatRef<'_, f64>,
-) -> bool {
-    let b = w.ncols();
-    let Some(r1) = small_cholesky(g) else {
-        return false;
-    };
-    let independent = (0..b).all(|c| {
-        let norm = g[(c, c)].sqrt();
-        norm > 0.0 && kept.get(c).copied().unwrap_or(1.0) * r1[(c, c)] / norm >= CHOLESKY_QR_RATIO
-    });
-    if !independent {
-        return false;
-    }
-    mul_right_in_place(w.rb_mut(), upper_inverse(r1.as_ref()).as_ref());
-    let Some(r2) = small_cholesky(gram(w.rb()).as_ref()) else {
-        // Not seen (the first pass leaves w orthonormal to about 1e-10):
-        // undo it and let the caller orthonormalize column by column.
-        mul_right_in_place(w, r1.as_ref());
-        return false;
-    };
-    mul_right_in_place(w.rb_mut(), upper_inverse(r2.as_ref()).as_ref());
-    r.copy_from(&r2 * &r1);
-    true
-}
 
 /// Orthonormalize the columns of `w` in place (already orthogonal to `v`), writing
 /// the upper-triangular coupling into `r`: by [`cholesky_qr2`] when the block is
@@ -471,8 +393,9 @@ pub fn largest_eigenpairs(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+    use crate::spectral::spectrum::orthogonality_error;
 
     /// A diagonal operator with chosen eigenvalues (and repeated ones).
     struct Diag(Vec<f64>);
@@ -490,7 +413,8 @@ mod tests {
         fn project(&self, _x: MatMut<'_, f64>) {}
     }
 
-    fn block(n: usize, b: usize) -> Mat<f64> {
+    /// A block of pseudo-random columns.
+    pub(crate) fn block(n: usize, b: usize) -> Mat<f64> {
         let mut w = Mat::<f64>::zeros(n, b);
         for c in 0..b {
             for (i, x) in pseudo_random(n, 7 + c as u64).enumerate() {
@@ -501,67 +425,27 @@ mod tests {
     }
 
     #[test]
-    fn cholesky_qr_factors_a_well_conditioned_block() {
-        let w = block(3000, 8);
-        let mut q = w.clone();
-        let mut r = Mat::<f64>::zeros(8, 8);
-        assert!(cholesky_qr2(
-            q.as_mut(),
-            r.as_mut(),
-            &[1.0; 8],
-            gram(w.as_ref()).as_ref()
-        ));
-        assert!(orthogonality(q.as_ref()) < 1e-14);
-        assert!((&q * &r - &w).norm_max() < 1e-13);
-        for i in 0..8 {
-            assert!(r[(i, i)] > 0.0);
-            for j in 0..i {
-                assert_eq!(r[(i, j)], 0.0);
-            }
-        }
-    }
-
-    #[test]
-    fn an_ill_conditioned_block_is_left_to_the_column_path() {
-        // Column 5 nearly a copy of column 2: it keeps 1e-5 of its norm.
-        let mut w = block(3000, 8);
-        for i in 0..3000 {
-            w[(i, 5)] = w[(i, 2)] + 1e-5 * w[(i, 5)];
-        }
-        let mut q = w.clone();
-        let mut r = Mat::<f64>::zeros(8, 8);
-        assert!(!cholesky_qr2(
-            q.as_mut(),
-            r.as_mut(),
-            &[1.0; 8],
-            gram(w.as_ref()).as_ref()
-        ));
-        assert_eq!(q, w, "a refused block is left as it was");
-        // A block that the basis had already thinned (kept 1e-2 of its
-        // norm) is refused at a milder dependence within it.
+    fn an_ill_conditioned_block_comes_out_orthonormal_column_by_column() {
+        // Column 5 close to column 2, in a block that the basis had already
+        // thinned (it kept 1e-2 of its norm): Cholesky QR refuses it.
         let mut w = block(3000, 8);
         for i in 0..3000 {
             w[(i, 5)] = w[(i, 2)] + 0.05 * w[(i, 5)];
         }
         let g = gram(w.as_ref());
         let mut kept = [1.0; 8];
-        assert!(cholesky_qr2(
-            w.clone().as_mut(),
-            r.as_mut(),
-            &kept,
-            g.as_ref()
-        ));
         kept[5] = 1e-2;
+        let mut r = Mat::<f64>::zeros(8, 8);
         assert!(!cholesky_qr2(
             w.clone().as_mut(),
             r.as_mut(),
             &kept,
             g.as_ref()
         ));
-        // Both go column by column, and come out orthonormal.
         let op = Diag(vec![1.0; 3000]);
         let empty = Mat::<f64>::zeros(3000, 0);
         let mut seed = 0;
+        let original = w.clone();
         orthonormalize_block(
             &op,
             empty.as_ref(),
@@ -571,19 +455,8 @@ mod tests {
             g.as_ref(),
             &mut seed,
         );
-        assert!(orthogonality(w.as_ref()) < 1e-13);
-    }
-
-    fn orthogonality(q: MatRef<'_, f64>) -> f64 {
-        let g = q.transpose() * q;
-        let mut worst = 0.0f64;
-        for i in 0..g.nrows() {
-            for j in 0..g.ncols() {
-                let want = if i == j { 1.0 } else { 0.0 };
-                worst = worst.max((g[(i, j)] - want).abs());
-            }
-        }
-        worst
+        assert!(orthogonality_error(w.as_ref()) < 1e-13);
+        assert!((&w * &r - &original).norm_max() < 1e-12);
     }
 
     #[test]

@@ -7,6 +7,7 @@
 //! knows about matching.
 
 pub mod cholesky;
+mod cholesky_qr;
 pub mod intrinsic;
 pub mod lanczos;
 pub mod laplacian;

@@ -254,7 +254,7 @@ fn identity_error(g: MatRef<'_, f64>) -> f64 {
 }
 
 /// `max_ij |y_i^T y_j - delta_ij|`.
-fn orthogonality_error(y: MatRef<'_, f64>) -> f64 {
+pub(crate) fn orthogonality_error(y: MatRef<'_, f64>) -> f64 {
     identity_error((y.transpose() * y).as_ref())
 }
 
