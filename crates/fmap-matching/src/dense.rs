@@ -255,6 +255,31 @@ pub fn carried_rows(px: faer::MatRef<'_, f32>, c: &faer::Mat<f64>, size: usize) 
     out
 }
 
+/// How far the map `t` leaves Y's embedding from X's carried one:
+/// `sum_v m_v |phi_Y(v) - C phi_X(t(v))|^2`, with `py` Y's rows and
+/// `carried` X's rows carried by `C` ([`carried_rows`]), both `size` wide,
+/// and `mass` Y's vertex masses.
+pub fn embedding_residual(
+    py: &[f32],
+    carried: &[f32],
+    size: usize,
+    t: &[u32],
+    mass: &[f64],
+) -> f64 {
+    t.iter()
+        .zip(mass)
+        .enumerate()
+        .map(|(v, (&u, &m))| {
+            let (a, b) = (
+                &py[v * size..(v + 1) * size],
+                &carried[u as usize * size..(u as usize + 1) * size],
+            );
+            let squared: f32 = a.iter().zip(b).map(|(p, q)| (p - q) * (p - q)).sum();
+            m * f64::from(squared)
+        })
+        .sum()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -38,7 +38,7 @@
 //! 5. ZoomOut ([`zoomout`]) on 2000-point farthest-point subsamples: each
 //!    point of Y to the point of X whose embedding carried by `C^T` is nearest
 //!    its own, `C` again by least squares at a size grown by 4, up to `K`.
-//! 6. Dense map ([`dense`]): every vertex of Y to its nearest neighbour in
+//! 6. Dense map ([`dense`], [`rounds`]): every vertex of Y to its nearest neighbour in
 //!    the carried embedding at size `K`, searched within half a wavelength
 //!    `2 pi / sqrt(lambda_K)` of its current image (a union of subsample
 //!    cells, so never an `N x N` search, and wide enough to pass the side
@@ -54,6 +54,12 @@
 //!    faces turned against the majority has the parts read the other way
 //!    sent to their mirror images on X (the null's mirror map), then the
 //!    dense rounds again; kept if under 5% of its faces then turn.
+//! 8. Torn maps ([`tears`]): Y cut along the edges whose images lie more
+//!    than 3 edge lengths apart; when the largest piece holds under 99% of
+//!    Y's area, every vertex outside it starts again from the image of the
+//!    nearest vertex of the piece, then the dense rounds again; kept if
+//!    the largest piece grows and the embedding residual
+//!    `sum_v m_v |phi_Y(v) - C phi_X(t(v))|^2` falls.
 //!
 //! Options, off by default and measured in `docs/results.md`: the coupled
 //! two-way refinement of Ren et al. 2021 instead of the dense rounds
@@ -80,7 +86,9 @@ pub mod outliers;
 pub mod params;
 pub mod precise;
 pub mod prepare;
+pub mod rounds;
 pub mod spectral;
+pub mod tears;
 pub mod unmix;
 pub mod zoomout;
 
@@ -376,103 +384,33 @@ impl Matcher for FmMatcher {
         let p = &self.params;
         let x = self.prepared(null)?;
         let y = self.prepared(target)?;
-        let k = c.nrows();
         let px = &x.spectral.phi;
         let ny = target.mesh().n_vertices();
         // First dense map: each vertex of Y searched around its cell's image.
         let mut map: Vec<u32> = (0..ny)
             .map(|v| x.sample[sub_map[y.cell[v] as usize] as usize])
             .collect();
-        let windows = dense::Windows {
-            cell: &x.cell,
-            members: &x.members,
-            hoods: &x.hoods,
-        };
         let mut diagnostics = Vec::new();
         if p.coupled_rounds == 0 {
-            // Dense rounds at each size from the subsample's up to K (by
-            // `dense_step`): nearest neighbours among the cells around the
-            // current image, then C from the whole map with the mass (the
-            // pull-back C = Phi_Y^T M_Y Phi_X[T]) at that size or the next.
-            let kx = px.ncols().min(y.spectral.phi.ncols());
-            // The rounds run in f32 ([`dense::SearchScalar`]), C's products
-            // included.
-            let px32 = Mat::from_fn(px.nrows(), kx, |u, j| px[(u, j)] as f32);
-            let weighted = Mat::from_fn(ny, kx, |v, i| {
-                (y.spectral.phi[(v, i)] * y.spectral.mass[v]) as f32
-            });
-            let pull_back = |map: &[u32], size: usize| {
-                let mut pulled = Mat::<f32>::zeros(ny, size);
-                for j in 0..size {
-                    let from = px32.col(j);
-                    for (to, &u) in pulled.col_mut(j).iter_mut().zip(map) {
-                        *to = from[u as usize];
-                    }
-                }
-                let c32 = weighted.subcols(0, size).transpose() * &pulled;
-                Mat::from_fn(size, size, |i, j| f64::from(c32[(i, j)]))
-            };
-            let py_all: Vec<f32> = rows_of(y.spectral.phi.subcols(0, kx))
-                .into_iter()
-                .map(|a| a as f32)
-                .collect();
-            // One dense search: X's embedding carried by C^T, Y's as it is
-            // (see `zoomout`).
-            let search = |py: &[f32], c: &Mat<f64>, size: usize, map: &[u32]| {
-                let q = dense::carried_rows(px32.as_ref(), c, size);
-                dense::nearest_in_windows(py, &q, size, map, &windows)
-            };
-            let mut first: Option<(Vec<u32>, Mat<f64>)> = None;
-            let mut size = k;
-            let mut total_rounds = 0;
-            loop {
-                let py_size: std::borrow::Cow<'_, [f32]> = if size == kx {
-                    std::borrow::Cow::Borrowed(&py_all)
-                } else {
-                    (0..ny)
-                        .flat_map(|v| py_all[v * kx..v * kx + size].iter().copied())
-                        .collect()
-                };
-                // Fewer rounds at the sizes the map only passes through.
-                let rounds = if size == kx || size == k {
-                    p.dense_rounds
-                } else {
-                    p.growth_rounds.min(p.dense_rounds)
-                };
-                for round in 0..=rounds {
-                    let (next, searched) = search(&py_size, &c, size, &map);
-                    let settled = next == map;
-                    map = next;
-                    total_rounds += 1;
-                    if settled || round == rounds {
-                        if size == kx {
-                            diagnostics.push(("candidates_per_vertex", searched));
-                        }
-                        break;
-                    }
-                    c = pull_back(&map, size);
-                }
-                if size == kx {
-                    break;
-                }
-                if p.keep_better_size && first.is_none() {
-                    first = Some((map.clone(), c.clone()));
-                }
-                size = (size + p.dense_step.max(1)).min(kx);
-                c = pull_back(&map, size);
-            }
-            diagnostics.push(("dense_rounds", total_rounds as f64));
+            // Dense rounds at each size from the subsample's up to K.
+            let rounds = rounds::Rounds::new(&x, &y);
+            let kx = rounds.size();
+            let grown = rounds.grow(map, c, p);
+            (map, c) = (grown.map, grown.c);
+            let first = grown.first;
+            diagnostics.push(("candidates_per_vertex", grown.candidates_per_vertex));
+            diagnostics.push(("dense_rounds", grown.rounds as f64));
             // A map that mixes the orientations: the parts read the other
             // way sent to their mirror images, then the rounds again; kept
             // if it then keeps one reading as a good map does.
             let normals = null.mesh().vertex_normals();
+            let topo_y = target.topology()?;
             let mut mixed = mixed_orientation(null.mesh(), &normals, target.mesh(), &map);
             diagnostics.push(("mixed_orientation", mixed));
             if mixed > p.unmix_above
                 && let Some(mirror) = &*unmix::mirror(null)?
             {
-                let topo_y = target.topology()?;
-                let mut mended = unmix::unmixed(
+                let mended = unmix::unmixed(
                     null.mesh(),
                     &normals,
                     target.mesh(),
@@ -481,22 +419,37 @@ impl Matcher for FmMatcher {
                     mirror,
                     unmix::ROUNDS,
                 );
-                let mut mended_c = pull_back(&mended, kx);
-                for _ in 0..p.dense_rounds {
-                    let (next, _) = search(&py_all, &mended_c, kx, &mended);
-                    let settled = next == mended;
-                    mended = next;
-                    if settled {
-                        break;
-                    }
-                    mended_c = pull_back(&mended, kx);
-                }
+                let (mended, mended_c) = rounds.settle(mended, p.dense_rounds);
                 let after = mixed_orientation(null.mesh(), &normals, target.mesh(), &mended);
                 diagnostics.push(("mixed_orientation_mended", after));
                 if after < unmix::ACCEPT_BELOW {
                     map = mended;
                     c = mended_c;
                     mixed = after;
+                }
+            }
+            // A map torn into pieces: grown again from its largest piece,
+            // kept if that piece grows and the embeddings fit better.
+            let torn = tears::pieces(null.mesh(), target.mesh(), &topo_y, &map, p.tear);
+            let share = torn.largest_share();
+            diagnostics.push(("largest_piece", share));
+            if share < p.regrow_below {
+                let (grown, grown_c) =
+                    rounds.settle(tears::regrown(&topo_y, &torn, &map), p.dense_rounds);
+                let grown_share =
+                    tears::pieces(null.mesh(), target.mesh(), &topo_y, &grown, p.tear)
+                        .largest_share();
+                let (before, after) = (
+                    rounds.residual(&map, &rounds.pull_back(&map, kx)),
+                    rounds.residual(&grown, &grown_c),
+                );
+                diagnostics.push(("largest_piece_regrown", grown_share));
+                diagnostics.push(("residual", before));
+                diagnostics.push(("residual_regrown", after));
+                if grown_share > share && after < before {
+                    mixed = mixed_orientation(null.mesh(), &normals, target.mesh(), &grown);
+                    map = grown;
+                    c = grown_c;
                 }
             }
             // A grown map that mixed in the other orientation: keep the map

@@ -91,6 +91,17 @@ pub struct FmParams {
     /// reading stay under 0.08 on the default dataset). 0.5 or more turns
     /// it off.
     pub unmix_above: f64,
+    /// A dense map torn into pieces ([`crate::tears`]): an edge of Y whose
+    /// images lie farther apart than this many times its own length (Y
+    /// scaled to X's area) or X's mean edge, whichever is longer, is torn
+    /// (default 3).
+    pub tear: f64,
+    /// A map whose largest untorn piece holds less than this share of Y's
+    /// area is grown again from that piece, then the dense rounds again;
+    /// kept if its largest piece grows and its embedding residual falls
+    /// ([`crate::tears`]; default 0.99: the good maps of the default
+    /// dataset stay above, docs/results.md). 0 turns it off.
+    pub regrow_below: f64,
     /// Vertex-to-point map at the end ([`crate::precise`]): each vertex of Y
     /// to the closest point of X's embedded triangles within this many
     /// vertex rings of its vertex image (default 0: off, vertex to vertex).
@@ -143,6 +154,8 @@ impl Default for FmParams {
             denoise_ratio: 1.4,
             denoise_steps: 10,
             unmix_above: 0.15,
+            tear: 3.0,
+            regrow_below: 0.99,
             precise_rings: 0,
             precise_rounds: 1,
             coupled_rounds: 0,
@@ -252,6 +265,18 @@ impl FmParams {
                 format!("must be >= 0 (0.5 or more: off), got {}", self.unmix_above),
             );
         }
+        if !(self.tear >= 1.0 && self.tear.is_finite()) {
+            return MatchError::invalid_parameter(
+                "tear",
+                format!("must be finite and >= 1, got {}", self.tear),
+            );
+        }
+        if !(0.0..=1.0).contains(&self.regrow_below) {
+            return MatchError::invalid_parameter(
+                "regrow_below",
+                format!("must lie in 0..=1 (0: off), got {}", self.regrow_below),
+            );
+        }
         MatchError::check_range("precise_rings", self.precise_rings, 0..=4)?;
         if self.precise_rounds == 0 {
             return MatchError::invalid_parameter(
@@ -286,7 +311,22 @@ mod tests {
     fn every_field_with_a_range_is_checked() {
         let d = FmParams::default();
         assert_eq!(refused(d), None);
-        let cases: [(FmParams, &str); 7] = [
+        let cases: [(FmParams, &str); 10] = [
+            (FmParams { tear: 0.5, ..d }, "tear"),
+            (
+                FmParams {
+                    tear: f64::INFINITY,
+                    ..d
+                },
+                "tear",
+            ),
+            (
+                FmParams {
+                    regrow_below: 1.5,
+                    ..d
+                },
+                "regrow_below",
+            ),
             (
                 FmParams {
                     w_prior: f64::NAN,
