@@ -8,7 +8,7 @@
 //!    cotangent Laplacian of each shape, mass-orthonormal for the mass
 //!    divided by the area (so that a global scaling changes nothing); the
 //!    basis is the shape's shared cotangent eigenbasis (LB2 uses its first
-//!    columns). Spikes (shot noise: a vertex more than 4 ring edge lengths
+//!    columns). Spikes (shot noise: a vertex more than 3 ring edge lengths
 //!    from its neighbours' centroid) would each add a low mode concentrated
 //!    on them; the basis of a shape with spikes is that of the same mesh
 //!    with them moved back to their centroids ([`outliers`]). When Y is

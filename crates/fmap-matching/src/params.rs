@@ -70,9 +70,12 @@ pub struct FmParams {
     pub search_radius: f64,
     /// A vertex farther than this many ring edge lengths from its
     /// neighbours' centroid is a spike (shot noise) and is moved to that
-    /// centroid for the basis ([`crate::outliers`]; default 4: the nulls
-    /// of both datasets stay under 2, Gaussian noise under 3.1 but for one
-    /// vertex of two of david's, spikes of shot noise above 4.6). Infinity
+    /// centroid for the basis ([`crate::outliers`]; default 3: the nulls
+    /// of both datasets stay under 2 and every other class but the
+    /// Gaussian noise, whose bases come from smoothed shapes, under 3 but
+    /// for one vertex of the reconstruction's horse sampling 5; at 4 a
+    /// spike beside another, or of a small amplitude, was missed: 4-13
+    /// per pair of the biped's shot noise 3-5, docs/results.md). Infinity
     /// turns it off.
     pub spike_ratio: f64,
     /// When Y is this many times rougher than X at X's resolution
@@ -150,7 +153,7 @@ impl Default for FmParams {
             growth_rounds: 3,
             keep_better_size: false,
             search_radius: 0.5,
-            spike_ratio: 4.0,
+            spike_ratio: 3.0,
             denoise_ratio: 1.4,
             denoise_steps: 10,
             unmix_above: 0.15,
