@@ -430,15 +430,14 @@ impl Matcher for FmMatcher {
             }
             // A map torn into pieces: grown again from its largest piece,
             // kept if that piece grows and the embeddings fit better.
-            let torn = tears::pieces(null.mesh(), target.mesh(), &topo_y, &map, p.tear);
+            let topo_x = null.topology()?;
+            let tears = tears::Tears::new(null.mesh(), &topo_x, target.mesh(), &topo_y, p.tear);
+            let torn = tears.pieces(&map);
             let share = torn.largest_share();
             diagnostics.push(("largest_piece", share));
             if share < p.regrow_below {
-                let (grown, grown_c) =
-                    rounds.settle(tears::regrown(&topo_y, &torn, &map), p.dense_rounds);
-                let grown_share =
-                    tears::pieces(null.mesh(), target.mesh(), &topo_y, &grown, p.tear)
-                        .largest_share();
+                let (grown, grown_c) = rounds.settle(tears.regrown(&torn, &map), p.dense_rounds);
+                let grown_share = tears.pieces(&grown).largest_share();
                 let (before, after) = (
                     rounds.residual(&map, &rounds.pull_back(&map, kx)),
                     rounds.residual(&grown, &grown_c),

@@ -14,7 +14,8 @@
 //! of a change of topology (which join parts that are close in space) do
 //! not count as tears.
 
-use mesh_core::geometry::dist;
+use mesh_core::geometry::{Vec3, dist};
+use mesh_core::mesh::mean_edge_length;
 use mesh_core::{Topology, TriMesh};
 use std::collections::VecDeque;
 
@@ -36,80 +37,115 @@ impl Pieces {
     }
 }
 
-/// Y cut along the edges whose images through `t` (Y to X) lie farther
-/// apart than `tear` times the edge's own length (Y scaled to X's area)
-/// or X's mean edge, whichever is longer.
-pub fn pieces(x: &TriMesh, y: &TriMesh, topo_y: &Topology, t: &[u32], tear: f64) -> Pieces {
-    let scale = (x.area() / y.area().max(f64::MIN_POSITIVE)).sqrt();
-    let edge_x = x.mean_edge_length();
-    let (px, py) = (x.positions(), y.positions());
-    let n = y.n_vertices();
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn root(parent: &mut [u32], mut v: u32) -> u32 {
-        while parent[v as usize] != v {
-            let up = parent[parent[v as usize] as usize];
-            parent[v as usize] = up;
-            v = up;
-        }
-        v
-    }
-    for &[u, v] in &topo_y.edges {
-        let (iu, iv) = (t[u as usize] as usize, t[v as usize] as usize);
-        let allowed = tear * (scale * dist(py[u as usize], py[v as usize])).max(edge_x);
-        if dist(px[iu], px[iv]) <= allowed {
-            let (ru, rv) = (root(&mut parent, u), root(&mut parent, v));
-            if ru != rv {
-                parent[ru.max(rv) as usize] = ru.min(rv);
-            }
-        }
-    }
-    let mass = y.vertex_mass();
-    let total: f64 = mass.iter().sum::<f64>().max(f64::MIN_POSITIVE);
-    let mut label = vec![u32::MAX; n];
-    let mut of_vertex = vec![0u32; n];
-    let mut share = Vec::new();
-    for v in 0..n {
-        let r = root(&mut parent, v as u32) as usize;
-        if label[r] == u32::MAX {
-            label[r] = share.len() as u32;
-            share.push(0.0);
-        }
-        of_vertex[v] = label[r];
-        share[label[r] as usize] += mass[v] / total;
-    }
-    let largest = (0..share.len())
-        .max_by(|&a, &b| share[a].total_cmp(&share[b]))
-        .unwrap_or(0) as u32;
-    Pieces {
-        of_vertex,
-        share,
-        largest,
-    }
+/// The edges of Y and what each may stretch to, computed once per pair
+/// and read for every map of the pair.
+pub struct Tears<'a> {
+    /// X's vertex positions.
+    x: &'a [Vec3],
+    topo_y: &'a Topology,
+    /// Each edge of Y (as `topo_y.edges`), the farthest apart its ends'
+    /// images may lie before it tears.
+    allowed: Vec<f64>,
+    /// Each vertex of Y, its share of Y's area.
+    area_share: Vec<f64>,
 }
 
-/// `t` with every vertex outside the largest piece sent to the image of
-/// the nearest vertex of that piece, in rings of Y (vertices the piece
-/// cannot reach keep their images).
-pub fn regrown(topo_y: &Topology, pieces: &Pieces, t: &[u32]) -> Vec<u32> {
-    let mut out = t.to_vec();
-    let mut reached: Vec<bool> = pieces
-        .of_vertex
-        .iter()
-        .map(|&p| p == pieces.largest)
-        .collect();
-    let mut queue: VecDeque<u32> = (0..t.len() as u32)
-        .filter(|&v| reached[v as usize])
-        .collect();
-    while let Some(v) = queue.pop_front() {
-        for &u in topo_y.vertex_neighbors.row(v as usize) {
-            if !reached[u as usize] {
-                reached[u as usize] = true;
-                out[u as usize] = out[v as usize];
-                queue.push_back(u);
-            }
+impl<'a> Tears<'a> {
+    /// An edge of Y tears where its ends' images lie farther apart than
+    /// `tear` times its own length (Y scaled to X's area) or X's mean edge,
+    /// whichever is longer.
+    pub fn new(
+        x: &'a TriMesh,
+        topo_x: &Topology,
+        y: &TriMesh,
+        topo_y: &'a Topology,
+        tear: f64,
+    ) -> Self {
+        let scale = (x.area() / y.area().max(f64::MIN_POSITIVE)).sqrt();
+        let edge_x = mean_edge_length(x.positions(), &topo_x.edges);
+        let py = y.positions();
+        let allowed = topo_y
+            .edges
+            .iter()
+            .map(|&[u, v]| tear * (scale * dist(py[u as usize], py[v as usize])).max(edge_x))
+            .collect();
+        let mass = y.vertex_mass();
+        let total: f64 = mass.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+        Self {
+            x: x.positions(),
+            topo_y,
+            allowed,
+            area_share: mass.iter().map(|m| m / total).collect(),
         }
     }
-    out
+
+    /// Y cut along the edges the map `t` (Y to X) tears.
+    pub fn pieces(&self, t: &[u32]) -> Pieces {
+        let n = self.area_share.len();
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        fn root(parent: &mut [u32], mut v: u32) -> u32 {
+            while parent[v as usize] != v {
+                let up = parent[parent[v as usize] as usize];
+                parent[v as usize] = up;
+                v = up;
+            }
+            v
+        }
+        for (&[u, v], &allowed) in self.topo_y.edges.iter().zip(&self.allowed) {
+            let (iu, iv) = (t[u as usize] as usize, t[v as usize] as usize);
+            if dist(self.x[iu], self.x[iv]) <= allowed {
+                let (ru, rv) = (root(&mut parent, u), root(&mut parent, v));
+                if ru != rv {
+                    parent[ru.max(rv) as usize] = ru.min(rv);
+                }
+            }
+        }
+        let mut label = vec![u32::MAX; n];
+        let mut of_vertex = vec![0u32; n];
+        let mut share = Vec::new();
+        for v in 0..n {
+            let r = root(&mut parent, v as u32) as usize;
+            if label[r] == u32::MAX {
+                label[r] = share.len() as u32;
+                share.push(0.0);
+            }
+            of_vertex[v] = label[r];
+            share[label[r] as usize] += self.area_share[v];
+        }
+        let largest = (0..share.len())
+            .max_by(|&a, &b| share[a].total_cmp(&share[b]))
+            .unwrap_or(0) as u32;
+        Pieces {
+            of_vertex,
+            share,
+            largest,
+        }
+    }
+
+    /// `t` with every vertex outside the largest of its `pieces` sent to
+    /// the image of the nearest vertex of that piece, in rings of Y
+    /// (vertices the piece cannot reach keep their images).
+    pub fn regrown(&self, pieces: &Pieces, t: &[u32]) -> Vec<u32> {
+        let mut out = t.to_vec();
+        let mut reached: Vec<bool> = pieces
+            .of_vertex
+            .iter()
+            .map(|&p| p == pieces.largest)
+            .collect();
+        let mut queue: VecDeque<u32> = (0..t.len() as u32)
+            .filter(|&v| reached[v as usize])
+            .collect();
+        while let Some(v) = queue.pop_front() {
+            for &u in self.topo_y.vertex_neighbors.row(v as usize) {
+                if !reached[u as usize] {
+                    reached[u as usize] = true;
+                    out[u as usize] = out[v as usize];
+                    queue.push_back(u);
+                }
+            }
+        }
+        out
+    }
 }
 
 #[cfg(test)]
@@ -123,7 +159,8 @@ mod tests {
         let topo = s.topology();
         let n = s.n_vertices() as u32;
         let identity: Vec<u32> = (0..n).collect();
-        let whole = pieces(&s, &s, &topo, &identity, 3.0);
+        let tears = Tears::new(&s, &topo, &s, &topo, 3.0);
+        let whole = tears.pieces(&identity);
         assert_eq!(whole.share.len(), 1);
         assert!((whole.largest_share() - 1.0).abs() < 1e-12);
         // A cap (z > 0.8) sent to the vertex farthest from it: torn away.
@@ -134,11 +171,11 @@ mod tests {
         let torn: Vec<u32> = (0..n)
             .map(|v| if p[v as usize][2] > 0.8 { south } else { v })
             .collect();
-        let cut = pieces(&s, &s, &topo, &torn, 3.0);
+        let cut = tears.pieces(&torn);
         assert!(cut.largest_share() < 0.97, "{}", cut.largest_share());
         assert!(cut.largest_share() > 0.85, "{}", cut.largest_share());
         // Regrown, every cap vertex goes to a vertex next to the cap.
-        let regrown = regrown(&topo, &cut, &torn);
+        let regrown = tears.regrown(&cut, &torn);
         for v in 0..n as usize {
             if p[v][2] > 0.8 {
                 let z = p[regrown[v] as usize][2];

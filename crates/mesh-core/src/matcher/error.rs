@@ -123,17 +123,7 @@ impl MatchError {
         value: usize,
         range: std::ops::RangeInclusive<usize>,
     ) -> Result<(), MatchError> {
-        if range.contains(&value) {
-            return Ok(());
-        }
-        MatchError::invalid_parameter(
-            name,
-            format!(
-                "must lie in {}..={}, got {value}",
-                range.start(),
-                range.end()
-            ),
-        )
+        Self::within(name, value, range, None)
     }
 
     /// [`MatchError::check_range`] for a range whose ends come from other
@@ -145,17 +135,25 @@ impl MatchError {
         range: std::ops::RangeInclusive<usize>,
         bounds: &str,
     ) -> Result<(), MatchError> {
+        Self::within(name, value, range, Some(bounds))
+    }
+
+    /// Both range checks: the range's ends, after `bounds` when given.
+    fn within(
+        name: &'static str,
+        value: usize,
+        range: std::ops::RangeInclusive<usize>,
+        bounds: Option<&str>,
+    ) -> Result<(), MatchError> {
         if range.contains(&value) {
             return Ok(());
         }
-        MatchError::invalid_parameter(
-            name,
-            format!(
-                "must lie in {bounds} ({}..={}), got {value}",
-                range.start(),
-                range.end()
-            ),
-        )
+        let ends = format!("{}..={}", range.start(), range.end());
+        let span = match bounds {
+            Some(b) => format!("{b} ({ends})"),
+            None => ends,
+        };
+        MatchError::invalid_parameter(name, format!("must lie in {span}, got {value}"))
     }
 }
 
