@@ -4,8 +4,10 @@
 //! its first isometry, and the real horse (19,248) against its first. The null
 //! is prepared once beforehand (eigenbasis and subsample, as a sweep does); the
 //! target's eigenbasis is computed inside the timed region. `*-prepare-null` times that preparation alone.
-//! Each pair runs fm's defaults and the basis of 200 grown on the whole
-//! meshes from 100 by 10 (`grown-200`, see `docs/results.md`).
+//! Each pair runs fm's defaults (on these meshes a basis of 200, grown on
+//! the whole meshes from 120 by 20) and, beside them in the same run, fm
+//! with a basis of 100 at every size (`k100`, the defaults before the basis
+//! grew with the mesh; `docs/results.md`).
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
@@ -13,18 +15,15 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use fmap_matching::{FmMatcher, FmParams};
 
 fn bench(c: &mut Criterion) {
-    let grown = FmParams {
-        k_max: 200,
-        descriptor_k: 100,
-        subsample_k_max: 100,
-        dense_step: 10,
+    let k100 = FmParams {
+        k_max: 100,
         ..FmParams::default()
     };
     let fm = FmMatcher::new(FmParams::default()).unwrap();
-    let grown = FmMatcher::new(grown).unwrap();
+    let k100 = FmMatcher::new(k100).unwrap();
     let matchers = [
         ("fm", &fm as &dyn mesh_core::Matcher),
-        ("grown-200", &grown as &dyn mesh_core::Matcher),
+        ("k100", &k100 as &dyn mesh_core::Matcher),
     ];
     test_kit::bench::time_matchers(c, env!("CARGO_MANIFEST_DIR"), &[2, 3], &matchers);
 }

@@ -84,6 +84,7 @@ fn main() {
     let rings: usize = args.next().map_or(2, |s| s.parse().unwrap());
     let params = FmParams {
         k_max: k,
+        k_base: k,
         ..FmParams::default()
     };
     let fm = FmMatcher::new(params).unwrap();

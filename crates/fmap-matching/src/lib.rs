@@ -4,8 +4,11 @@
 //! al. (2012) fitted from descriptors and refined by ZoomOut (Melzi et al.
 //! 2019).
 //!
-//! 1. Basis ([`spectral`]): the first `K` (100) eigenfunctions of the
-//!    cotangent Laplacian of each shape, mass-orthonormal for the mass
+//! 1. Basis ([`spectral`]): the first `K` eigenfunctions of the cotangent
+//!    Laplacian of each shape, one per 64 vertices but at least 100 and at
+//!    most 200 (the default creatures get 100, the real SHREC'10 shapes
+//!    about 200: a basis of fixed size leaves a map of a finer mesh more
+//!    edges off), the pair working at the smaller shape's `K`; mass-orthonormal for the mass
 //!    divided by the area (so that a global scaling changes nothing); the
 //!    basis is the shape's shared cotangent eigenbasis (LB2 uses its first
 //!    columns). Spikes (shot noise: a vertex more than 3 ring edge lengths
@@ -14,8 +17,8 @@
 //!    with them moved back to their centroids ([`outliers`]). When Y is
 //!    much rougher than X (Gaussian noise), both bases are those of the two
 //!    shapes smoothed alike by Taubin's filter ([`denoise`]).
-//! 2. Descriptors: wave kernel signatures (Aubry et al. 2011) at 100
-//!    log-spaced energies of X's spectrum (the same energies on Y), every 5th
+//! 2. Descriptors: wave kernel signatures (Aubry et al. 2011) of the first
+//!    100 eigenpairs at 100 log-spaced energies of X's spectrum (the same energies on Y), every 5th
 //!    kept, each scaled to unit norm.
 //! 3. The left-right ambiguity, by hypotheses: the signs and order of the
 //!    first 10 non-constant eigenfunctions are searched as LB does
@@ -37,17 +40,18 @@
 //!    (`w_comm`, `w_orient`) but off by default (`docs/results.md` says why).
 //! 5. ZoomOut ([`zoomout`]) on 2000-point farthest-point subsamples: each
 //!    point of Y to the point of X whose embedding carried by `C^T` is nearest
-//!    its own, `C` again by least squares at a size grown by 4, up to `K`.
+//!    its own, `C` again by least squares at a size grown by 4, up to `K`
+//!    or 120, whichever is smaller (`subsample_k_max`).
 //! 6. Dense map ([`dense`], [`rounds`]): every vertex of Y to its nearest neighbour in
 //!    the carried embedding at size `K`, searched within half a wavelength
 //!    `2 pi / sqrt(lambda_K)` of its current image (a union of subsample
 //!    cells, so never an `N x N` search, and wide enough to pass the side
 //!    lobes of the band-limited embedding); then up to 3 rounds of `C` from
 //!    the whole map by the pull-back `C = Phi_Y^T M_Y Phi_X[T]` and the dense
-//!    map again, until it settles. A permuted copy comes out exact. With
-//!    `subsample_k_max` below `k_max`, the subsample's ZoomOut stops there
-//!    and these rounds grow the map on the whole meshes to `k_max` by
-//!    `dense_step` (a larger basis than the subsample holds well). The
+//!    map again, until it settles. A permuted copy comes out exact. Where
+//!    `K` is above 120 these rounds grow the map on the whole meshes from
+//!    there to `K` by `dense_step` (20; a larger basis than the subsample
+//!    holds well), 3 rounds at each size between. The
 //!    rounds compute in f32 (the window search and `C`'s products): what
 //!    they need is the order of the candidates' distances.
 //! 7. Mixed orientations ([`unmix`]): a map with more than 15% of Y's
@@ -126,7 +130,8 @@ pub fn rows_of(m: faer::MatRef<'_, f64>) -> Vec<f64> {
 /// A functional map and the subsample map it came with.
 #[derive(Clone, Debug)]
 pub struct MapEstimate {
-    /// `C` (`k_max x k_max`, coefficients on X to coefficients on Y).
+    /// `C` at the subsample's last size (coefficients on X to coefficients
+    /// on Y).
     pub c: Mat<f64>,
     /// Each subsample point of Y to a subsample point of X (indices into the
     /// subsamples).
@@ -168,7 +173,7 @@ impl FmMatcher {
         )
     }
 
-    /// The functional map `C` (`k_max x k_max`, coefficients on X to
+    /// The functional map `C` (at the subsample's last size, coefficients on X to
     /// coefficients on Y) and the subsample map, before the dense map.
     pub fn functional_map(&self, null: &Shape, target: &Shape) -> Result<MapEstimate, MatchError> {
         let p = &self.params;
@@ -531,6 +536,7 @@ mod tests {
         let mesh = shapes::icosphere(2, 1.0);
         let m = FmMatcher::new(FmParams {
             k_max: 200,
+            k_base: 200,
             subsample: 100,
             ..FmParams::default()
         })

@@ -6,9 +6,19 @@ use mesh_core::MatchError;
 #[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FmParams {
-    /// Eigenfunctions of the cotangent Laplacian, the constant one included:
-    /// the size ZoomOut ends at (default 100).
+    /// Most eigenfunctions of the cotangent Laplacian, the constant one
+    /// included: the size ZoomOut ends at on a mesh large enough to carry
+    /// them (default 200; see [`basis_size`](Self::basis_size)).
     pub k_max: usize,
+    /// Eigenfunctions of a mesh too small to carry more (default 100: the
+    /// default dataset's creatures, 3,500-4,600 vertices).
+    pub k_base: usize,
+    /// A mesh gets one eigenfunction per this many vertices, at least
+    /// `k_base` and at most `k_max` (default 64: at 25,000 vertices the
+    /// basis of 100 leaves its nearest neighbours 2 mean edges off even
+    /// with the true map, that of 200 under 1, docs/results.md; the
+    /// default creatures stay at `k_base`).
+    pub vertices_per_eigenfunction: usize,
     /// Size of the map fitted from descriptors (default 20).
     pub k_init: usize,
     /// Growth of the map per ZoomOut step (default 4).
@@ -16,7 +26,8 @@ pub struct FmParams {
     /// Wave kernel signature energies (default 100; every `descriptor_step`-th
     /// is used).
     pub energies: usize,
-    /// Eigenpairs the descriptors are made of (default 0: all `k_max`).
+    /// Eigenpairs the descriptors are made of (default 100; 0: the whole
+    /// basis).
     pub descriptor_k: usize,
     /// Descriptors kept: every this many energies (default 5, so 20).
     pub descriptor_step: usize,
@@ -50,9 +61,9 @@ pub struct FmParams {
     /// changes (default 6: a permuted copy of the default biped settles in
     /// its sixth).
     pub dense_rounds: usize,
-    /// Size the subsample's ZoomOut stops at (default 0: `k_max`); from
-    /// there the whole meshes' dense rounds grow the map to `k_max` by
-    /// `dense_step`.
+    /// Size the subsample's ZoomOut stops at (default 120; 0: the whole
+    /// basis); from there the whole meshes' dense rounds grow the map to
+    /// the basis size by `dense_step`.
     pub subsample_k_max: usize,
     /// Growth per size of the whole meshes' rounds (default 20).
     pub dense_step: usize,
@@ -68,6 +79,11 @@ pub struct FmParams {
     /// (default 0.5: wide enough to leave the side lobes, see
     /// [`crate::dense`]).
     pub search_radius: f64,
+    /// The same radius at the sizes between the first and the last of the
+    /// whole meshes' growth, where the map moves little from one size to
+    /// the next (default 0.25: on the real isometry pairs the same errors
+    /// as 0.5 at two thirds of the time, docs/results.md).
+    pub growth_search_radius: f64,
     /// A vertex farther than this many ring edge lengths from its
     /// neighbours' centroid is a spike (shot noise) and is moved to that
     /// centroid for the basis ([`crate::outliers`]; default 3: the nulls
@@ -132,11 +148,13 @@ pub struct FmParams {
 impl Default for FmParams {
     fn default() -> Self {
         Self {
-            k_max: 100,
+            k_max: 200,
+            k_base: 100,
+            vertices_per_eigenfunction: 64,
             k_init: 20,
             step: 4,
             energies: 100,
-            descriptor_k: 0,
+            descriptor_k: 100,
             descriptor_step: 5,
             w_lap: 1.0,
             w_comm: 0.0,
@@ -148,11 +166,12 @@ impl Default for FmParams {
             free_start: true,
             select_size: 40,
             dense_rounds: 6,
-            subsample_k_max: 0,
+            subsample_k_max: 120,
             dense_step: 20,
             growth_rounds: 3,
             keep_better_size: false,
             search_radius: 0.5,
+            growth_search_radius: 0.25,
             spike_ratio: 3.0,
             denoise_ratio: 1.4,
             denoise_steps: 10,
@@ -171,6 +190,13 @@ impl Default for FmParams {
 }
 
 impl FmParams {
+    /// Eigenfunctions of a mesh of `n` vertices: one per
+    /// `vertices_per_eigenfunction`, at least `k_base` and at most `k_max`,
+    /// and never more than the mesh has (`n - 1`).
+    pub fn basis_size(&self, n: usize) -> usize {
+        crate::PreparedKey::of(self).basis_size(n)
+    }
+
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), MatchError> {
         MatchError::check_range("k_init", self.k_init, 2..=40)?;
@@ -201,23 +227,31 @@ impl FmParams {
                 ),
             );
         }
-        if self.descriptor_k != 0 && !(self.k_init..=self.k_max).contains(&self.descriptor_k) {
+        // `k_base` above `k_max` is cut to it (a smaller `k_max` alone
+        // gives a smaller basis everywhere).
+        MatchError::check_range_of("k_base", self.k_base, self.k_init..=300, "k_init..=300")?;
+        if self.vertices_per_eigenfunction == 0 {
+            return MatchError::invalid_parameter(
+                "vertices_per_eigenfunction",
+                "must be at least 1".into(),
+            );
+        }
+        // The sizes below are cut to the pair's basis when they pass it.
+        if self.descriptor_k != 0 && self.descriptor_k < self.k_init {
             return MatchError::invalid_parameter(
                 "descriptor_k",
                 format!(
-                    "must be 0 (all) or lie in k_init..=k_max ({}..={}), got {}",
-                    self.k_init, self.k_max, self.descriptor_k
+                    "must be 0 (the whole basis) or at least k_init ({}), got {}",
+                    self.k_init, self.descriptor_k
                 ),
             );
         }
-        if self.subsample_k_max != 0
-            && !(self.select_size..=self.k_max).contains(&self.subsample_k_max)
-        {
+        if self.subsample_k_max != 0 && self.subsample_k_max < self.select_size {
             return MatchError::invalid_parameter(
                 "subsample_k_max",
                 format!(
-                    "must be 0 (k_max) or lie in select_size..=k_max ({}..={}), got {}",
-                    self.select_size, self.k_max, self.subsample_k_max
+                    "must be 0 (the whole basis) or at least select_size ({}), got {}",
+                    self.select_size, self.subsample_k_max
                 ),
             );
         }
@@ -243,11 +277,16 @@ impl FmParams {
                 );
             }
         }
-        if !(self.search_radius > 0.0 && self.search_radius.is_finite()) {
-            return MatchError::invalid_parameter(
-                "search_radius",
-                format!("must be finite and > 0, got {}", self.search_radius),
-            );
+        for (name, r) in [
+            ("search_radius", self.search_radius),
+            ("growth_search_radius", self.growth_search_radius),
+        ] {
+            if !(r > 0.0 && r.is_finite()) {
+                return MatchError::invalid_parameter(
+                    name,
+                    format!("must be finite and > 0, got {r}"),
+                );
+            }
         }
         if self.spike_ratio.is_nan() || self.spike_ratio <= 0.0 {
             return MatchError::invalid_parameter(
@@ -311,10 +350,27 @@ mod tests {
     }
 
     #[test]
+    fn the_basis_grows_with_the_mesh_between_its_bounds() {
+        let d = FmParams::default();
+        // The default creatures (3,500-4,600 vertices) keep 100, the real
+        // dog (25,290) and david (52,565) get 200, between them one per 64
+        // vertices; a mesh smaller than the basis gets what it has.
+        let sizes = [3_554, 4_606, 6_400, 9_600, 12_800, 25_290, 52_565, 60];
+        let expected = [100, 100, 100, 150, 200, 200, 200, 59];
+        let got: Vec<usize> = sizes.iter().map(|&n| d.basis_size(n)).collect();
+        assert_eq!(got, expected);
+        // With k_base at k_max the size is fixed, as before this rule.
+        let fixed = FmParams { k_base: 200, ..d };
+        assert_eq!(fixed.basis_size(3_554), 200);
+        let small = FmParams { k_max: 80, ..d };
+        assert_eq!(small.basis_size(25_290), 80);
+    }
+
+    #[test]
     fn every_field_with_a_range_is_checked() {
         let d = FmParams::default();
         assert_eq!(refused(d), None);
-        let cases: [(FmParams, &str); 10] = [
+        let cases: [(FmParams, &str); 11] = [
             (FmParams { tear: 0.5, ..d }, "tear"),
             (
                 FmParams {
@@ -347,12 +403,13 @@ mod tests {
                 },
                 "descriptor_k",
             ),
+            (FmParams { k_base: 1, ..d }, "k_base"),
             (
                 FmParams {
-                    descriptor_k: d.k_max + 1,
+                    vertices_per_eigenfunction: 0,
                     ..d
                 },
-                "descriptor_k",
+                "vertices_per_eigenfunction",
             ),
             (
                 FmParams {
@@ -367,7 +424,8 @@ mod tests {
         }
         // The ends of the ranges are accepted.
         let ends = FmParams {
-            descriptor_k: d.k_max,
+            k_base: d.k_init,
+            descriptor_k: d.k_init,
             subsample_k_max: d.select_size,
             w_prior: 0.0,
             ..d

@@ -25,6 +25,9 @@ pub struct Prepared {
     /// `search_radius` wavelengths of the `K`-th eigenfunction
     /// ([`dense::neighbourhoods`]).
     pub hoods: Vec<Vec<u32>>,
+    /// The cells within `growth_search_radius` wavelengths, when that is
+    /// smaller than `search_radius` (else the rounds use `hoods`).
+    pub growth_hoods: Option<Vec<Vec<u32>>>,
     /// `S x K` basis rows at the subsample.
     pub phi_sample: Mat<f64>,
     /// Spikes moved back for the basis ([`outliers::despiked`]).
@@ -38,10 +41,16 @@ pub struct PreparedKey {
     pub k_init: usize,
     /// [`FmParams::k_max`].
     pub k_max: usize,
+    /// [`FmParams::k_base`].
+    pub k_base: usize,
+    /// [`FmParams::vertices_per_eigenfunction`].
+    pub vertices_per_eigenfunction: usize,
     /// [`FmParams::subsample`].
     pub subsample: usize,
     /// [`FmParams::search_radius`].
     pub search_radius: KeyF64,
+    /// [`FmParams::growth_search_radius`].
+    pub growth_search_radius: KeyF64,
     /// [`FmParams::spike_ratio`].
     pub spike_ratio: KeyF64,
 }
@@ -52,10 +61,22 @@ impl PreparedKey {
         Self {
             k_init: p.k_init,
             k_max: p.k_max,
+            k_base: p.k_base,
+            vertices_per_eigenfunction: p.vertices_per_eigenfunction,
             subsample: p.subsample,
             search_radius: KeyF64(p.search_radius),
+            growth_search_radius: KeyF64(p.growth_search_radius),
             spike_ratio: KeyF64(p.spike_ratio),
         }
+    }
+}
+
+impl PreparedKey {
+    /// [`FmParams::basis_size`].
+    pub fn basis_size(&self, n: usize) -> usize {
+        (n / self.vertices_per_eigenfunction.max(1))
+            .clamp(self.k_base.min(self.k_max), self.k_max)
+            .min(n.saturating_sub(1))
     }
 }
 
@@ -67,8 +88,8 @@ impl Prepared {
     /// The prepared data of `shape` under `key`.
     pub fn new(shape: &Shape, key: &PreparedKey) -> Result<Self, MatchError> {
         let n = shape.mesh().n_vertices();
-        // The basis: `k_max` eigenfunctions, or as many as a small mesh
-        // has (the pair then works at the smaller shape's size).
+        // The basis grows with the mesh ([`FmParams::basis_size`]); the
+        // pair works at the smaller shape's size.
         if n < key.k_init + 1 {
             return Err(MatchError::TooSmall {
                 what: "vertices (one more than the initial eigenfunctions)",
@@ -76,7 +97,7 @@ impl Prepared {
                 need: key.k_init + 1,
             });
         }
-        let k_shape = key.k_max.min(n - 1);
+        let k_shape = key.basis_size(n);
         // Spikes moved back for the basis and the subsample (a shape of
         // its own, so the shared basis of the mesh stays as it is).
         let topo = shape.topology()?;
@@ -120,6 +141,9 @@ impl Prepared {
             .map(|&v| mesh.positions()[v as usize])
             .collect();
         let hoods = dense::neighbourhoods(&adjacent, &centres, key.search_radius.0 * wavelength);
+        let growth_hoods = (key.growth_search_radius.0 < key.search_radius.0).then(|| {
+            dense::neighbourhoods(&adjacent, &centres, key.growth_search_radius.0 * wavelength)
+        });
         let phi_sample = Mat::from_fn(count, k_shape, |r, j| {
             spectral.phi[(s.samples[r] as usize, j)]
         });
@@ -130,8 +154,49 @@ impl Prepared {
             members,
             adjacent,
             hoods,
+            growth_hoods,
             phi_sample,
             spikes,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mesh_core::shapes;
+
+    #[test]
+    fn the_growth_windows_lie_inside_the_search_windows() {
+        let shape = Shape::new("sphere", shapes::icosphere(4, 1.0));
+        let p = FmParams {
+            subsample: 500,
+            ..FmParams::default()
+        };
+        let prepared =
+            Prepared::new(&shape, &PreparedKey::of(&p)).unwrap_or_else(|e| panic!("{e}"));
+        let growth = prepared
+            .growth_hoods
+            .as_ref()
+            .unwrap_or_else(|| panic!("no growth windows"));
+        let (mut narrow, mut wide) = (0, 0);
+        for (g, h) in growth.iter().zip(&prepared.hoods) {
+            assert!(
+                g.iter().all(|c| h.binary_search(c).is_ok()),
+                "{g:?} not in {h:?}"
+            );
+            narrow += g.len();
+            wide += h.len();
+        }
+        // Half the radius on a surface: about a quarter of the cells.
+        assert!(4 * narrow < 2 * wide, "{narrow} of {wide}");
+        // At the search radius itself the rounds keep the one set.
+        let same = FmParams {
+            growth_search_radius: p.search_radius,
+            ..p
+        };
+        let prepared =
+            Prepared::new(&shape, &PreparedKey::of(&same)).unwrap_or_else(|e| panic!("{e}"));
+        assert!(prepared.growth_hoods.is_none());
     }
 }

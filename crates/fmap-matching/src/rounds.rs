@@ -23,6 +23,8 @@ pub struct Rounds<'a> {
     /// Y's vertex masses.
     mass_y: &'a [f64],
     windows: dense::Windows<'a>,
+    /// The narrower windows of the sizes between the first and the last.
+    growth_windows: dense::Windows<'a>,
     kx: usize,
 }
 
@@ -59,6 +61,11 @@ impl<'a> Rounds<'a> {
                 cell: &x.cell,
                 members: &x.members,
                 hoods: &x.hoods,
+            },
+            growth_windows: dense::Windows {
+                cell: &x.cell,
+                members: &x.members,
+                hoods: x.growth_hoods.as_ref().unwrap_or(&x.hoods),
             },
             kx,
         }
@@ -100,8 +107,20 @@ impl<'a> Rounds<'a> {
     /// it is (see [`crate::zoomout`]); the new map and the candidates per
     /// vertex.
     fn search(&self, py: &[f32], c: &Mat<f64>, size: usize, t: &[u32]) -> (Vec<u32>, f64) {
+        self.search_in(py, c, size, t, &self.windows)
+    }
+
+    /// [`search`](Self::search) within the windows `w`.
+    fn search_in(
+        &self,
+        py: &[f32],
+        c: &Mat<f64>,
+        size: usize,
+        t: &[u32],
+        w: &dense::Windows,
+    ) -> (Vec<u32>, f64) {
         let q = dense::carried_rows(self.px.as_ref(), c, size);
-        dense::nearest_in_windows(py, &q, size, t, &self.windows)
+        dense::nearest_in_windows(py, &q, size, t, w)
     }
 
     /// The rounds from the first dense map `t` and `C` at size `c.nrows()`
@@ -116,13 +135,13 @@ impl<'a> Rounds<'a> {
         let mut candidates_per_vertex = 0.0;
         loop {
             let py = self.rows(size);
-            let rounds = if size == kx || size == start {
-                p.dense_rounds
+            let (rounds, windows) = if size == kx || size == start {
+                (p.dense_rounds, &self.windows)
             } else {
-                p.growth_rounds.min(p.dense_rounds)
+                (p.growth_rounds.min(p.dense_rounds), &self.growth_windows)
             };
             for round in 0..=rounds {
-                let (next, searched) = self.search(&py, &c, size, &t);
+                let (next, searched) = self.search_in(&py, &c, size, &t, windows);
                 let settled = next == t;
                 t = next;
                 rounds_run += 1;

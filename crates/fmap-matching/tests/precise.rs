@@ -195,6 +195,7 @@ fn the_true_functional_map_projects_a_split_copy_near_its_true_points() {
     for (k, at_least) in [(100usize, 0.8), (200, 0.9)] {
         let fm = FmMatcher::new(FmParams {
             k_max: k,
+            k_base: k,
             ..FmParams::default()
         })
         .unwrap();

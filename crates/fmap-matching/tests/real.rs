@@ -28,9 +28,23 @@ fn real_isometry_pairs_beat_the_pyfm_reference() {
     eprintln!("fm average {avg:.2}");
     // The pyFM reference of issue 11 on four of these pairs: 2.23 and 1.92
     // (dog, strengths 1 and 5), 35.4 and 29.7 (horse), averaging 17.3; no
-    // pair may mix orientations as its horse maps do.
-    assert!(avg < 5.0, "average {avg:.2}");
+    // pair may mix orientations as its horse maps do. With the basis grown
+    // to 200 on these meshes fm averages 2.02 (docs/results.md), at most
+    // 3.12 (horse 1); the bounds leave room for the last bits of the
+    // eigenbases, which differ between machines.
+    assert!(avg < 2.3, "average {avg:.2}");
     for s in &scores {
-        assert!(s.d < 8.0, "{}: {:.2}", s.pair.stem(), s.d);
+        assert!(s.d < 3.5, "{}: {:.2}", s.pair.stem(), s.d);
+        let pyfm = match s.pair.stem().as_str() {
+            "0002.isometry.1" => 2.23,
+            "0002.isometry.5" => 1.92,
+            _ => continue,
+        };
+        assert!(
+            s.d < pyfm,
+            "{}: {:.2} against pyFM's {pyfm}",
+            s.pair.stem(),
+            s.d
+        );
     }
 }
