@@ -2,7 +2,7 @@
 //! that every method's time per pair is measured on the same shapes.
 
 use crate::Result;
-use creatures::{Creature, CreatureParams};
+use creatures::{Creature, CreatureParams, Version};
 use mesh_core::TriMesh;
 use std::path::Path;
 
@@ -15,18 +15,7 @@ pub type TimingPair = (String, TriMesh, TriMesh);
 /// is given, its null against its first isometry, named `dog-<n>` (0002),
 /// `horse-<n>` (0003) or `shape<id>-<n>`.
 pub fn timing_pairs(shrec10: Option<&Path>, real_shapes: &[u16]) -> Result<Vec<TimingPair>> {
-    let b = creatures::build(
-        Creature::Biped,
-        &CreatureParams {
-            vertices: 25000,
-            seed: 2010,
-            ..CreatureParams::default()
-        },
-    )?;
-    let n = b.null.n_vertices();
-    let order: Vec<u32> = (0..n as u32).map(|i| (i * 7919) % n as u32).collect();
-    let target = b.poses[0].permuted(&order)?;
-    let mut out = vec![(format!("biped-{n}"), b.null, target)];
+    let mut out = vec![biped_pair(Version::default(), 25000)?];
     if let Some(d) = shrec10 {
         for &shape in real_shapes {
             let x = mesh_core::io::read_mesh(d.join(format!("{shape:04}.null.0.off")))?;
@@ -40,4 +29,28 @@ pub fn timing_pairs(shrec10: Option<&Path>, real_shapes: &[u16]) -> Result<Vec<T
         }
     }
     Ok(out)
+}
+
+/// The procedural biped of creatures `version` at `vertices` requested
+/// (seed 2010) against its first pose renumbered by `i -> 7919 i mod n`,
+/// named `biped-<n>` (`biped-v<version>-<n>` for another version than the
+/// default).
+pub fn biped_pair(version: Version, vertices: usize) -> Result<TimingPair> {
+    let b = creatures::build(
+        Creature::Biped,
+        &CreatureParams {
+            vertices,
+            seed: 2010,
+            version,
+        },
+    )?;
+    let n = b.null.n_vertices();
+    let order: Vec<u32> = (0..n as u32).map(|i| (i * 7919) % n as u32).collect();
+    let target = b.poses[0].permuted(&order)?;
+    let name = if version == Version::default() {
+        format!("biped-{n}")
+    } else {
+        format!("biped-{version:?}-{n}").to_lowercase()
+    };
+    Ok((name, b.null, target))
 }

@@ -1,5 +1,6 @@
 //! Time per pair of fm at about 25k vertices: the procedural biped
-//! (`--vertices 25000`) against its first pose renumbered at random, and,
+//! (`--vertices 25000`; version 2's and, the 32k-vertex biped, version 1's)
+//! against its first pose renumbered at random, and,
 //! when `../shared/data` is present, the real dog (25,290 vertices) against
 //! its first isometry, and the real horse (19,248) against its first. The null
 //! is prepared once beforehand (eigenbasis and subsample, as a sweep does); the
@@ -26,6 +27,10 @@ fn bench(c: &mut Criterion) {
         ("k100", &k100 as &dyn mesh_core::Matcher),
     ];
     test_kit::bench::time_matchers(c, env!("CARGO_MANIFEST_DIR"), &[2, 3], &matchers);
+    // The biped of version 1 at 25,000 vertices requested (31,970 made):
+    // the 32k-vertex biped issue 22's time aim names.
+    let v1 = benchmark::timing::biped_pair(creatures::Version::V1, 25000).unwrap();
+    test_kit::bench::time_pairs(c, vec![v1], &matchers);
 }
 
 criterion_group!(benches, bench);

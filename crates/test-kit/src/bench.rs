@@ -24,6 +24,15 @@ pub fn time_matchers(
     };
     let pairs = benchmark::timing::timing_pairs(shrec10.as_deref(), real_shapes)
         .unwrap_or_else(|e| panic!("timing pairs: {e}"));
+    time_pairs(c, pairs, matchers);
+}
+
+/// Time `matchers` on `pairs` as [`time_matchers`] does.
+pub fn time_pairs(
+    c: &mut Criterion,
+    pairs: Vec<benchmark::timing::TimingPair>,
+    matchers: &[(&str, &dyn Matcher)],
+) {
     for (name, x, y) in pairs {
         let null = Shape::new(name.clone(), x);
         let mut g = c.benchmark_group(format!("match-{name}"));
