@@ -8,8 +8,9 @@
 //!    Laplacian of each shape, one per 64 vertices but at least 100 and at
 //!    most 200 (the default creatures get 100, the real SHREC'10 shapes
 //!    about 200: a basis of fixed size leaves a map of a finer mesh more
-//!    edges off), the pair working at the smaller shape's `K`; mass-orthonormal for the mass
-//!    divided by the area (so that a global scaling changes nothing); the
+//!    edges off), the pair working at the smaller shape's `K`;
+//!    mass-orthonormal for the mass divided by the area (so that a global
+//!    scaling changes nothing); the
 //!    basis is the shape's shared cotangent eigenbasis (LB2 uses its first
 //!    columns). Spikes (shot noise: a vertex more than 3 ring edge lengths
 //!    from its neighbours' centroid) would each add a low mode concentrated
@@ -18,8 +19,8 @@
 //!    much rougher than X (Gaussian noise), both bases are those of the two
 //!    shapes smoothed alike by Taubin's filter ([`denoise`]).
 //! 2. Descriptors: wave kernel signatures (Aubry et al. 2011) of the first
-//!    100 eigenpairs at 100 log-spaced energies of X's spectrum (the same energies on Y), every 5th
-//!    kept, each scaled to unit norm.
+//!    100 eigenpairs at 100 log-spaced energies of X's spectrum (the same
+//!    energies on Y), every 5th kept, each scaled to unit norm.
 //! 3. The left-right ambiguity, by hypotheses: the signs and order of the
 //!    first 10 non-constant eigenfunctions are searched as LB does
 //!    ([`match_kit::alignment::hypotheses`], global point signatures on 1000
@@ -173,8 +174,9 @@ impl FmMatcher {
         )
     }
 
-    /// The functional map `C` (at the subsample's last size, coefficients on X to
-    /// coefficients on Y) and the subsample map, before the dense map.
+    /// The functional map `C` (at the subsample's last size, coefficients
+    /// on X to coefficients on Y) and the subsample map, before the dense
+    /// map.
     pub fn functional_map(&self, null: &Shape, target: &Shape) -> Result<MapEstimate, MatchError> {
         let p = &self.params;
         let x = self.prepared(null)?;

@@ -69,9 +69,7 @@ impl PreparedKey {
             spike_ratio: KeyF64(p.spike_ratio),
         }
     }
-}
 
-impl PreparedKey {
     /// [`FmParams::basis_size`].
     pub fn basis_size(&self, n: usize) -> usize {
         (n / self.vertices_per_eigenfunction.max(1))
