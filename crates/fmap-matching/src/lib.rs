@@ -65,6 +65,13 @@
 //!    nearest vertex of the piece, then the dense rounds again; kept if
 //!    the largest piece grows and the embedding residual
 //!    `sum_v m_v |phi_Y(v) - C phi_X(t(v))|^2` falls.
+//! 9. Reflected parts ([`reflections`]): around each vertex of Y, a ball of
+//!    rings (`0.05 sqrt(N)`) and its images compared with their normals by
+//!    orthogonal Procrustes, a reflection where `det(P^T Q) < 0`; when more
+//!    than 5% of Y's area reflects against the majority, that minority is
+//!    sent to its mirror images and the dense rounds run again, kept if
+//!    `C` then commutes better with the Laplacians (before and after the
+//!    rounds) and the reflected share halves.
 //!
 //! Options, off by default and measured in `docs/results.md`: the coupled
 //! two-way refinement of Ren et al. 2021 instead of the dense rounds
@@ -91,6 +98,7 @@ pub mod outliers;
 pub mod params;
 pub mod precise;
 pub mod prepare;
+pub mod reflections;
 pub mod rounds;
 pub mod spectral;
 pub mod tears;
@@ -456,6 +464,27 @@ impl Matcher for FmMatcher {
                     mixed = mixed_orientation(null.mesh(), &normals, target.mesh(), &grown);
                     map = grown;
                     c = grown_c;
+                }
+            }
+            // Parts read the other way at the scale of a ball of rings, sent
+            // to their mirror images when that makes a better map.
+            if let Some(mirror) = &*unmix::mirror(null)? {
+                let mending = reflections::Mending {
+                    x: null.mesh(),
+                    normals_x: &normals,
+                    mirror,
+                    lambda_x: &x.spectral.values,
+                    lambda_y: &y.spectral.values,
+                    rings: reflections::rings_for(ny, p.reflection_scale),
+                    above: p.mend_reflected_above,
+                    rounds: p.dense_rounds,
+                };
+                if let Some((mended, mended_c)) =
+                    mending.mend(target.mesh(), &topo_y, &rounds, &map, &mut diagnostics)
+                {
+                    mixed = mixed_orientation(null.mesh(), &normals, target.mesh(), &mended);
+                    map = mended;
+                    c = mended_c;
                 }
             }
             // A grown map that mixed in the other orientation: keep the map

@@ -70,6 +70,11 @@ pub struct FmParams {
     /// Rounds after the first at the sizes between the subsample's and
     /// `k_max` (default 3, at most `dense_rounds`).
     pub growth_rounds: usize,
+    /// Most rounds at the basis size when the whole meshes' rounds grew the
+    /// map to it from a smaller size (default 6, as `dense_rounds`; a map
+    /// that starts at the basis size, as on the default creatures, runs
+    /// `dense_rounds` there).
+    pub last_rounds: usize,
     /// After the whole meshes' growth, keep the map of the first size if
     /// its spectral energy there is lower than the grown map's (default
     /// off).
@@ -121,6 +126,16 @@ pub struct FmParams {
     /// ([`crate::tears`]; default 0.99: the good maps of the default
     /// dataset stay above, docs/results.md). 0 turns it off.
     pub regrow_below: f64,
+    /// Rings of the balls that read a map's orientation
+    /// ([`crate::reflections`]): this many times the square root of Y's
+    /// vertex count, at least 2 (default 0.05: 3 rings on the default
+    /// creatures, 7-8 on the real dog and horse).
+    pub reflection_scale: f64,
+    /// A dense map that reflects on more than this share of Y's area has
+    /// the reflected parts mended ([`crate::reflections`]; default 0.05:
+    /// the default dataset's maps that keep one reading stay under 0.035;
+    /// 0.5 or more turns it off).
+    pub mend_reflected_above: f64,
     /// Vertex-to-point map at the end ([`crate::precise`]): each vertex of Y
     /// to the closest point of X's embedded triangles within this many
     /// vertex rings of its vertex image (default 0: off, vertex to vertex).
@@ -169,6 +184,7 @@ impl Default for FmParams {
             subsample_k_max: 120,
             dense_step: 20,
             growth_rounds: 3,
+            last_rounds: 6,
             keep_better_size: false,
             search_radius: 0.5,
             growth_search_radius: 0.25,
@@ -178,6 +194,8 @@ impl Default for FmParams {
             unmix_above: 0.15,
             tear: 3.0,
             regrow_below: 0.99,
+            reflection_scale: 0.05,
+            mend_reflected_above: 0.05,
             precise_rings: 0,
             precise_rounds: 1,
             coupled_rounds: 0,
@@ -319,6 +337,21 @@ impl FmParams {
                 format!("must lie in 0..=1 (0: off), got {}", self.regrow_below),
             );
         }
+        if !(self.reflection_scale > 0.0 && self.reflection_scale.is_finite()) {
+            return MatchError::invalid_parameter(
+                "reflection_scale",
+                format!("must be finite and > 0, got {}", self.reflection_scale),
+            );
+        }
+        if self.mend_reflected_above.is_nan() || self.mend_reflected_above < 0.0 {
+            return MatchError::invalid_parameter(
+                "mend_reflected_above",
+                format!(
+                    "must be >= 0 (0.5 or more: off), got {}",
+                    self.mend_reflected_above
+                ),
+            );
+        }
         MatchError::check_range("precise_rings", self.precise_rings, 0..=4)?;
         if self.precise_rounds == 0 {
             return MatchError::invalid_parameter(
@@ -370,8 +403,22 @@ mod tests {
     fn every_field_with_a_range_is_checked() {
         let d = FmParams::default();
         assert_eq!(refused(d), None);
-        let cases: [(FmParams, &str); 11] = [
+        let cases: [(FmParams, &str); 13] = [
             (FmParams { tear: 0.5, ..d }, "tear"),
+            (
+                FmParams {
+                    reflection_scale: 0.0,
+                    ..d
+                },
+                "reflection_scale",
+            ),
+            (
+                FmParams {
+                    mend_reflected_above: -0.1,
+                    ..d
+                },
+                "mend_reflected_above",
+            ),
             (
                 FmParams {
                     tear: f64::INFINITY,

@@ -124,8 +124,8 @@ impl<'a> Rounds<'a> {
     }
 
     /// The rounds from the first dense map `t` and `C` at size `c.nrows()`
-    /// up to the full size by `dense_step`, `dense_rounds` at the first and
-    /// the last size and `growth_rounds` between, each size stopping early
+    /// up to the full size by `dense_step`, `dense_rounds` at the first,
+    /// `last_rounds` at the last and `growth_rounds` between, each size stopping early
     /// once the map no longer changes.
     pub fn grow(&self, mut t: Vec<u32>, mut c: Mat<f64>, p: &FmParams) -> Grown {
         let (start, kx) = (c.nrows(), self.kx);
@@ -135,8 +135,10 @@ impl<'a> Rounds<'a> {
         let mut candidates_per_vertex = 0.0;
         loop {
             let py = self.rows(size);
-            let (rounds, windows) = if size == kx || size == start {
+            let (rounds, windows) = if size == start {
                 (p.dense_rounds, &self.windows)
+            } else if size == kx {
+                (p.last_rounds, &self.windows)
             } else {
                 (p.growth_rounds.min(p.dense_rounds), &self.growth_windows)
             };
