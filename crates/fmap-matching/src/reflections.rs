@@ -33,60 +33,62 @@ use crate::rounds::Rounds;
 use faer::Mat;
 use mesh_core::geometry::{Vec3, sub};
 use mesh_core::{Topology, TriMesh};
+use rayon::prelude::*;
 use std::collections::VecDeque;
 
-/// Y's side of the test, computed once per pair: each vertex's ball, Y's
-/// normals and the vertices' shares of Y's area.
+/// Y's side of the test, computed once per pair: Y's normals, the
+/// vertices' shares of Y's area and the balls' size. The balls themselves
+/// are walked as they are read, so that a 50k-vertex mesh's balls of 11
+/// rings (about 400 vertices each) are never all held at once.
 pub struct Balls<'a> {
     y: &'a TriMesh,
+    topo_y: &'a Topology,
     normals_y: Vec<Vec3>,
     area_share: Vec<f64>,
-    offsets: Vec<usize>,
-    members: Vec<u32>,
+    rings: usize,
     radius: f64,
 }
 
+/// Vertices whose balls one task walks with one scratch space.
+const CHUNK: usize = 1024;
+
 impl<'a> Balls<'a> {
     /// The balls of `rings` rings around every vertex of `y`.
-    pub fn new(y: &'a TriMesh, topo_y: &Topology, rings: usize) -> Self {
-        let n = y.n_vertices();
-        let mut offsets = Vec::with_capacity(n + 1);
-        let mut members = Vec::new();
-        let mut depth = vec![usize::MAX; n];
-        let mut queue = VecDeque::new();
-        offsets.push(0);
-        for v in 0..n {
-            let start = members.len();
-            depth[v] = 0;
-            queue.push_back(v as u32);
-            while let Some(u) = queue.pop_front() {
-                members.push(u);
-                let d = depth[u as usize];
-                if d == rings {
-                    continue;
-                }
-                for &w in topo_y.vertex_neighbors.row(u as usize) {
-                    if depth[w as usize] == usize::MAX {
-                        depth[w as usize] = d + 1;
-                        queue.push_back(w);
-                    }
-                }
-            }
-            for &u in &members[start..] {
-                depth[u as usize] = usize::MAX;
-            }
-            offsets.push(members.len());
-        }
+    pub fn new(y: &'a TriMesh, topo_y: &'a Topology, rings: usize) -> Self {
         let h = mesh_core::mesh::mean_edge_length(y.positions(), &topo_y.edges);
         let mass = y.vertex_mass();
         let total = mass.iter().sum::<f64>().max(f64::MIN_POSITIVE);
         Self {
             y,
+            topo_y,
             normals_y: y.vertex_normals(),
             area_share: mass.iter().map(|m| m / total).collect(),
-            offsets,
-            members,
+            rings,
             radius: rings as f64 * h,
+        }
+    }
+
+    /// The ball of `v` into `ball`, breadth first; `depth` is all
+    /// `usize::MAX` before and after.
+    fn walk(&self, v: usize, depth: &mut [usize], queue: &mut VecDeque<u32>, ball: &mut Vec<u32>) {
+        ball.clear();
+        depth[v] = 0;
+        queue.push_back(v as u32);
+        while let Some(u) = queue.pop_front() {
+            ball.push(u);
+            let d = depth[u as usize];
+            if d == self.rings {
+                continue;
+            }
+            for &w in self.topo_y.vertex_neighbors.row(u as usize) {
+                if depth[w as usize] == usize::MAX {
+                    depth[w as usize] = d + 1;
+                    queue.push_back(w);
+                }
+            }
+        }
+        for &u in ball.iter() {
+            depth[u as usize] = usize::MAX;
         }
     }
 
@@ -94,38 +96,48 @@ impl<'a> Balls<'a> {
     /// vertex normals `normals_x`; X is scaled to Y's size for the normals'
     /// weight.
     pub fn reflected(&self, x: &TriMesh, normals_x: &[Vec3], t: &[u32]) -> Vec<bool> {
-        let scale = (x.area() / self.y.area().max(f64::MIN_POSITIVE)).sqrt();
-        let (py, px) = (self.y.positions(), x.positions());
-        (0..self.offsets.len() - 1)
-            .map(|v| {
-                let ball = &self.members[self.offsets[v]..self.offsets[v + 1]];
-                let mean = |pts: &mut dyn Iterator<Item = Vec3>| {
-                    let mut m = [0.0; 3];
-                    for p in pts {
-                        (0..3).for_each(|i| m[i] += p[i]);
-                    }
-                    m.map(|s| s / ball.len() as f64)
-                };
-                let my = mean(&mut ball.iter().map(|&u| py[u as usize]));
-                let mx = mean(&mut ball.iter().map(|&u| px[t[u as usize] as usize]));
-                let (ey, ex) = (self.radius, self.radius * scale);
-                // H = P^T Q over the points and the normals.
-                let mut h = [[0.0; 3]; 3];
-                for &u in ball {
-                    let (a, b) = (sub(py[u as usize], my), sub(px[t[u as usize] as usize], mx));
-                    let (na, nb) = (
-                        self.normals_y[u as usize],
-                        normals_x[t[u as usize] as usize],
-                    );
-                    for i in 0..3 {
-                        for j in 0..3 {
-                            h[i][j] += a[i] * b[j] + ey * ex * na[i] * nb[j];
-                        }
-                    }
+        let n = self.y.n_vertices();
+        let mut out = vec![false; n];
+        out.par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(chunk, part)| {
+                let mut depth = vec![usize::MAX; n];
+                let (mut queue, mut ball) = (VecDeque::new(), Vec::new());
+                for (i, r) in part.iter_mut().enumerate() {
+                    self.walk(chunk * CHUNK + i, &mut depth, &mut queue, &mut ball);
+                    *r = self.reflects(x, normals_x, t, &ball);
                 }
-                det3(&h) < 0.0
-            })
-            .collect()
+            });
+        out
+    }
+
+    /// Whether `t` reflects on `ball`: the sign of `det(P^T Q)`.
+    fn reflects(&self, x: &TriMesh, normals_x: &[Vec3], t: &[u32], ball: &[u32]) -> bool {
+        let (py, px) = (self.y.positions(), x.positions());
+        let scale = (x.area() / self.y.area().max(f64::MIN_POSITIVE)).sqrt();
+        let mean = |pts: &mut dyn Iterator<Item = Vec3>| {
+            let mut m = [0.0; 3];
+            for p in pts {
+                (0..3).for_each(|i| m[i] += p[i]);
+            }
+            m.map(|s| s / ball.len() as f64)
+        };
+        let my = mean(&mut ball.iter().map(|&u| py[u as usize]));
+        let mx = mean(&mut ball.iter().map(|&u| px[t[u as usize] as usize]));
+        let (ey, ex) = (self.radius, self.radius * scale);
+        // H = P^T Q over the points and the normals.
+        let mut h = [[0.0; 3]; 3];
+        for &u in ball {
+            let image = t[u as usize] as usize;
+            let (a, b) = (sub(py[u as usize], my), sub(px[image], mx));
+            let (na, nb) = (self.normals_y[u as usize], normals_x[image]);
+            for i in 0..3 {
+                for j in 0..3 {
+                    h[i][j] += a[i] * b[j] + ey * ex * na[i] * nb[j];
+                }
+            }
+        }
+        det3(&h) < 0.0
     }
 
     /// The share of Y's area where the map reads against the majority
