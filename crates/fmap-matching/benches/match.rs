@@ -8,7 +8,8 @@
 //! Each pair runs fm's defaults (on these meshes a basis of 200, grown on
 //! the whole meshes from 120 by 20) and, beside them in the same run, fm
 //! with a basis of 100 at every size (`k100`, the defaults before the basis
-//! grew with the mesh; `docs/results.md`).
+//! grew with the mesh; `docs/results.md`), and fm without the reflected
+//! parts' test and mending (`unmended`).
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
@@ -20,11 +21,17 @@ fn bench(c: &mut Criterion) {
         k_max: 100,
         ..FmParams::default()
     };
+    let unmended = FmParams {
+        mend_reflected_above: 0.5,
+        ..FmParams::default()
+    };
     let fm = FmMatcher::new(FmParams::default()).unwrap();
     let k100 = FmMatcher::new(k100).unwrap();
+    let unmended = FmMatcher::new(unmended).unwrap();
     let matchers = [
         ("fm", &fm as &dyn mesh_core::Matcher),
         ("k100", &k100 as &dyn mesh_core::Matcher),
+        ("unmended", &unmended as &dyn mesh_core::Matcher),
     ];
     test_kit::bench::time_matchers(c, env!("CARGO_MANIFEST_DIR"), &[2, 3], &matchers);
     // The biped of version 1 at 25,000 vertices requested (31,970 made):

@@ -186,6 +186,10 @@ impl Mending<'_> {
         t: &[u32],
         diagnostics: &mut Vec<(&'static str, f64)>,
     ) -> Option<(Vec<u32>, Mat<f64>)> {
+        // No map reflects on more than half its area against the majority.
+        if self.above >= 0.5 {
+            return None;
+        }
         let balls = Balls::new(y, topo_y, self.rings);
         let reflected = balls.reflected(self.x, self.normals_x, t);
         let (share, majority) = balls.minority(&reflected);
