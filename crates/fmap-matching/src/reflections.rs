@@ -97,6 +97,10 @@ impl<'a> Balls<'a> {
     /// weight.
     pub fn reflected(&self, x: &TriMesh, normals_x: &[Vec3], t: &[u32]) -> Vec<bool> {
         let n = self.y.n_vertices();
+        // The normals' weight: the ball's radius, on X scaled by the
+        // shapes' sizes.
+        let scale = (x.area() / self.y.area().max(f64::MIN_POSITIVE)).sqrt();
+        let weights = (self.radius, self.radius * scale);
         let mut out = vec![false; n];
         out.par_chunks_mut(CHUNK)
             .enumerate()
@@ -105,16 +109,23 @@ impl<'a> Balls<'a> {
                 let (mut queue, mut ball) = (VecDeque::new(), Vec::new());
                 for (i, r) in part.iter_mut().enumerate() {
                     self.walk(chunk * CHUNK + i, &mut depth, &mut queue, &mut ball);
-                    *r = self.reflects(x, normals_x, t, &ball);
+                    *r = self.reflects(x, normals_x, t, &ball, weights);
                 }
             });
         out
     }
 
-    /// Whether `t` reflects on `ball`: the sign of `det(P^T Q)`.
-    fn reflects(&self, x: &TriMesh, normals_x: &[Vec3], t: &[u32], ball: &[u32]) -> bool {
+    /// Whether `t` reflects on `ball`: the sign of `det(P^T Q)`, the
+    /// normals weighted by `(ey, ex)` on Y and on X.
+    fn reflects(
+        &self,
+        x: &TriMesh,
+        normals_x: &[Vec3],
+        t: &[u32],
+        ball: &[u32],
+        (ey, ex): (f64, f64),
+    ) -> bool {
         let (py, px) = (self.y.positions(), x.positions());
-        let scale = (x.area() / self.y.area().max(f64::MIN_POSITIVE)).sqrt();
         let mean = |pts: &mut dyn Iterator<Item = Vec3>| {
             let mut m = [0.0; 3];
             for p in pts {
@@ -124,7 +135,6 @@ impl<'a> Balls<'a> {
         };
         let my = mean(&mut ball.iter().map(|&u| py[u as usize]));
         let mx = mean(&mut ball.iter().map(|&u| px[t[u as usize] as usize]));
-        let (ey, ex) = (self.radius, self.radius * scale);
         // H = P^T Q over the points and the normals.
         let mut h = [[0.0; 3]; 3];
         for &u in ball {
