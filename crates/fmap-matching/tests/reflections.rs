@@ -63,7 +63,9 @@ fn a_part_read_the_other_way_is_sent_to_its_mirror_image() {
     };
     let (mended, corr) = run(FmParams::default());
     let (left, plain) = run(FmParams {
-        mend_reflected_above: 0.5,
+        // The ball test runs, the mending does not (this map reflects on
+        // far less than 0.45 of its area).
+        mend_reflected_above: 0.45,
         ..FmParams::default()
     });
     let share = diagnostic(&plain, "reflected").unwrap();
