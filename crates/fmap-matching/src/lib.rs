@@ -479,9 +479,14 @@ impl Matcher for FmMatcher {
                     above: p.mend_reflected_above,
                     rounds: p.dense_rounds,
                 };
-                if let Some((mended, mended_c)) =
-                    mending.mend(target.mesh(), &topo_y, &rounds, &map, &mut diagnostics)
-                {
+                if let Some((mended, mended_c)) = mending.mend(
+                    target.mesh(),
+                    &topo_y,
+                    (&y.sample, &y.cell),
+                    &rounds,
+                    &map,
+                    &mut diagnostics,
+                ) {
                     mixed = mixed_orientation(null.mesh(), &normals, target.mesh(), &mended);
                     map = mended;
                     c = mended_c;
