@@ -17,7 +17,10 @@
 //! orientation there and a reflection when it turns it; its determinant is
 //! the sign of `det(P^T Q)`. The normals make the test work on a flat
 //! patch, whose points alone leave the third axis free. The ground truth's
-//! own maps reflect nowhere (docs/results.md).
+//! own maps reflect nowhere (docs/results.md). In fm the balls are centred
+//! on Y's subsample ([`Balls::at_centres`]) and each vertex takes its
+//! cell's reading, which keeps the cost to the subsample's size times a
+//! ball's.
 //!
 //! Where the map reflects on more than a small share of Y, the minority's
 //! vertices are sent to the mirror images of their images on X (the
