@@ -65,10 +65,9 @@
 //!    nearest vertex of the piece, then the dense rounds again; kept if
 //!    the largest piece grows and the embedding residual
 //!    `sum_v m_v |phi_Y(v) - C phi_X(t(v))|^2` falls.
-//! 9. Reflected parts ([`reflections`]): around each point of Y's
-//!    subsample, a ball of rings (`0.05 sqrt(N)`) and its images compared
-//!    with their normals by orthogonal Procrustes, a reflection where
-//!    `det(P^T Q) < 0`, each vertex read as its cell's point; when more
+//! 9. Reflected parts ([`reflections`]): around each vertex of Y, a ball of
+//!    rings (`0.05 sqrt(N)`) and its images compared with their normals by
+//!    orthogonal Procrustes, a reflection where `det(P^T Q) < 0`; when more
 //!    than 5% of Y's area reflects against the majority, that minority is
 //!    sent to its mirror images and the dense rounds run again, kept if
 //!    `C` then commutes better with the Laplacians (before and after the
@@ -480,14 +479,9 @@ impl Matcher for FmMatcher {
                     above: p.mend_reflected_above,
                     rounds: p.dense_rounds,
                 };
-                if let Some((mended, mended_c)) = mending.mend(
-                    target.mesh(),
-                    &topo_y,
-                    (&y.sample, &y.cell),
-                    &rounds,
-                    &map,
-                    &mut diagnostics,
-                ) {
+                if let Some((mended, mended_c)) =
+                    mending.mend(target.mesh(), &topo_y, &rounds, &map, &mut diagnostics)
+                {
                     mixed = mixed_orientation(null.mesh(), &normals, target.mesh(), &mended);
                     map = mended;
                     c = mended_c;

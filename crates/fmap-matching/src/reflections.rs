@@ -17,10 +17,7 @@
 //! orientation there and a reflection when it turns it; its determinant is
 //! the sign of `det(P^T Q)`. The normals make the test work on a flat
 //! patch, whose points alone leave the third axis free. The ground truth's
-//! own maps reflect nowhere (docs/results.md). In fm the balls are centred
-//! on Y's subsample ([`Balls::at_centres`]) and each vertex takes its
-//! cell's reading, which keeps the cost to the subsample's size times a
-//! ball's.
+//! own maps reflect nowhere (docs/results.md).
 //!
 //! Where the map reflects on more than a small share of Y, the minority's
 //! vertices are sent to the mirror images of their images on X (the
@@ -40,10 +37,9 @@ use rayon::prelude::*;
 use std::collections::VecDeque;
 
 /// Y's side of the test, computed once per pair: Y's normals, the
-/// vertices' shares of Y's area, the balls' size and where they are
-/// centred. The balls themselves are walked as they are read, so that a
-/// 50k-vertex mesh's balls of 11 rings (about 400 vertices each) are
-/// never all held at once.
+/// vertices' shares of Y's area and the balls' size. The balls themselves
+/// are walked as they are read, so that a 50k-vertex mesh's balls of 11
+/// rings (about 400 vertices each) are never all held at once.
 pub struct Balls<'a> {
     y: &'a TriMesh,
     topo_y: &'a Topology,
@@ -51,9 +47,6 @@ pub struct Balls<'a> {
     area_share: Vec<f64>,
     rings: usize,
     radius: f64,
-    /// The balls' centres and, for each vertex, the centre whose reading
-    /// it takes; `None`: every vertex is a centre.
-    centres: Option<(&'a [u32], &'a [u32])>,
 }
 
 /// Vertices whose balls one task walks with one scratch space.
@@ -72,16 +65,7 @@ impl<'a> Balls<'a> {
             area_share: mass.iter().map(|m| m / total).collect(),
             rings,
             radius: rings as f64 * h,
-            centres: None,
         }
-    }
-
-    /// The balls around the vertices `centres` only, each vertex `v` read
-    /// as its centre `centres[cell[v]]` is (fm's subsample and its cells:
-    /// the cost no longer grows with the vertices times the ball).
-    pub fn at_centres(mut self, centres: &'a [u32], cell: &'a [u32]) -> Self {
-        self.centres = Some((centres, cell));
-        self
     }
 
     /// The ball of `v` into `ball`, breadth first; `depth` is all
@@ -117,30 +101,18 @@ impl<'a> Balls<'a> {
         // shapes' sizes.
         let scale = (x.area() / self.y.area().max(f64::MIN_POSITIVE)).sqrt();
         let weights = (self.radius, self.radius * scale);
-        let all: Vec<u32>;
-        let centres = match self.centres {
-            Some((c, _)) => c,
-            None => {
-                all = (0..n as u32).collect();
-                &all
-            }
-        };
-        let mut at_centre = vec![false; centres.len()];
-        at_centre
-            .par_chunks_mut(CHUNK)
-            .zip(centres.par_chunks(CHUNK))
-            .for_each(|(part, of)| {
+        let mut out = vec![false; n];
+        out.par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(chunk, part)| {
                 let mut depth = vec![usize::MAX; n];
                 let (mut queue, mut ball) = (VecDeque::new(), Vec::new());
-                for (r, &v) in part.iter_mut().zip(of) {
-                    self.walk(v as usize, &mut depth, &mut queue, &mut ball);
+                for (i, r) in part.iter_mut().enumerate() {
+                    self.walk(chunk * CHUNK + i, &mut depth, &mut queue, &mut ball);
                     *r = self.reflects(x, normals_x, t, &ball, weights);
                 }
             });
-        match self.centres {
-            Some((_, cell)) => cell.iter().map(|&c| at_centre[c as usize]).collect(),
-            None => at_centre,
-        }
+        out
     }
 
     /// Whether `t` reflects on `ball`: the sign of `det(P^T Q)`, the
@@ -220,7 +192,6 @@ impl Mending<'_> {
         &self,
         y: &TriMesh,
         topo_y: &Topology,
-        (centres, cell): (&[u32], &[u32]),
         rounds: &Rounds<'_>,
         t: &[u32],
         diagnostics: &mut Vec<(&'static str, f64)>,
@@ -229,7 +200,7 @@ impl Mending<'_> {
         if self.above >= 0.5 {
             return None;
         }
-        let balls = Balls::new(y, topo_y, self.rings).at_centres(centres, cell);
+        let balls = Balls::new(y, topo_y, self.rings);
         let reflected = balls.reflected(self.x, self.normals_x, t);
         let (share, majority) = balls.minority(&reflected);
         diagnostics.push(("reflected", share));
