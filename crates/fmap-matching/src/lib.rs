@@ -477,7 +477,7 @@ impl Matcher for FmMatcher {
                     lambda_y: &y.spectral.values,
                     rings: reflections::rings_for(ny, p.reflection_scale),
                     above: p.mend_reflected_above,
-                    rounds: p.dense_rounds,
+                    dense_rounds: p.dense_rounds,
                 };
                 if let Some((mended, mended_c)) =
                     mending.mend(target.mesh(), &topo_y, &rounds, &map, &mut diagnostics)

@@ -56,13 +56,11 @@ impl<'a> Balls<'a> {
     /// The balls of `rings` rings around every vertex of `y`.
     pub fn new(y: &'a TriMesh, topo_y: &'a Topology, rings: usize) -> Self {
         let h = mesh_core::mesh::mean_edge_length(y.positions(), &topo_y.edges);
-        let mass = y.vertex_mass();
-        let total = mass.iter().sum::<f64>().max(f64::MIN_POSITIVE);
         Self {
             y,
             topo_y,
             normals_y: y.vertex_normals(),
-            area_share: mass.iter().map(|m| m / total).collect(),
+            area_share: y.vertex_area_shares(),
             rings,
             radius: rings as f64 * h,
         }
@@ -181,7 +179,7 @@ pub struct Mending<'a> {
     /// The share of Y's area above which a map is mended.
     pub above: f64,
     /// Most dense rounds after mending.
-    pub rounds: usize,
+    pub dense_rounds: usize,
 }
 
 impl Mending<'_> {
@@ -217,7 +215,7 @@ impl Mending<'_> {
         if start >= before {
             return None;
         }
-        let (mended, c) = rounds.settle(sent, self.rounds);
+        let (mended, c) = rounds.settle(sent, self.dense_rounds);
         let after = balls
             .minority(&balls.reflected(self.x, self.normals_x, &mended))
             .0;

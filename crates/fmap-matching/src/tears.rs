@@ -69,13 +69,11 @@ impl<'a> Tears<'a> {
             .iter()
             .map(|&[u, v]| tear * (scale * dist(py[u as usize], py[v as usize])).max(edge_x))
             .collect();
-        let mass = y.vertex_mass();
-        let total: f64 = mass.iter().sum::<f64>().max(f64::MIN_POSITIVE);
         Self {
             x: x.positions(),
             topo_y,
             allowed,
-            area_share: mass.iter().map(|m| m / total).collect(),
+            area_share: y.vertex_area_shares(),
         }
     }
 

@@ -241,6 +241,14 @@ impl TriMesh {
         m
     }
 
+    /// Each vertex's share of the surface area: [`TriMesh::vertex_mass`]
+    /// divided by its sum (all zero on a mesh of zero area).
+    pub fn vertex_area_shares(&self) -> Vec<f64> {
+        let mass = self.vertex_mass();
+        let total = mass.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+        mass.iter().map(|m| m / total).collect()
+    }
+
     /// Faces whose area is below `1e-12` times the squared mean edge length
     /// (numerically zero at any scale).
     pub fn degenerate_faces(&self) -> Vec<FaceId> {
@@ -338,6 +346,15 @@ mod tests {
         assert!((mass.iter().sum::<f64>() - 1.0).abs() < 1e-15);
         assert!((mass[0] - 1.0 / 3.0).abs() < 1e-15);
         assert!((mass[1] - 1.0 / 6.0).abs() < 1e-15);
+        // The same square scaled by 3: area 9, the same shares.
+        let big = TriMesh::new(
+            m.positions().iter().map(|p| p.map(|c| 3.0 * c)).collect(),
+            m.faces().to_vec(),
+        )
+        .unwrap();
+        let shares = big.vertex_area_shares();
+        assert!((shares[0] - 1.0 / 3.0).abs() < 1e-15 && (shares[1] - 1.0 / 6.0).abs() < 1e-15);
+        assert!((shares.iter().sum::<f64>() - 1.0).abs() < 1e-15);
         let n = m.face_normals();
         assert_eq!(n[0], [0.0, 0.0, 1.0]);
         let mel = m.mean_edge_length();
