@@ -518,6 +518,7 @@ impl Matcher for FmMatcher {
                 phi_y: y.spectral.phi.as_ref(),
                 mass_y: &y.spectral.mass,
             };
+            let c = precise::pull_back(&pair, &map, c.nrows());
             let (points, _) =
                 precise::deblurred_map(&pair, c, map, p.precise_rings, p.precise_rounds);
             precise::dense_correspondence(points)

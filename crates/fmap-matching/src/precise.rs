@@ -21,6 +21,15 @@ use faer::{Mat, MatRef};
 use mesh_core::{Correspondence, Density, FaceId, SurfacePoint, Topology, TriMesh, VertexId};
 use rayon::prelude::*;
 
+/// How near, relative to its norm, Y's embedding of a vertex must come to a
+/// vertex of X's for the two to be the same point. Two eigenbases computed
+/// apart agree only to the eigensolver's accuracy: on permuted copies of the
+/// creatures a vertex's embedding and its copy's differ by 1.2e-8 of the
+/// norm at most, which moves the projection up to 2.5e-5 of a barycentric
+/// weight off the vertex (embedded edges are 2e-4 to 5e-2 of the norm). The
+/// threshold lies two orders of magnitude from both.
+pub const SAME_EMBEDDING: f64 = 1e-6;
+
 /// The dot products of one face's corners' embeddings: `aa, ab, ac, bb, bc, cc`.
 #[derive(Clone, Copy, Debug)]
 struct Gram([f64; 6]);
@@ -116,8 +125,28 @@ impl<'a> EmbeddedSurface<'a> {
         (best.0.max(0.0), best.1)
     }
 
-    /// The closest surface point to `p` among `faces`.
+    /// The closest surface point to `p` among `faces`; a point whose
+    /// heaviest corner's embedding is `p` itself, to within
+    /// [`SAME_EMBEDDING`], is that corner exactly.
     fn closest(&self, p: &[f64], faces: &[u32]) -> Option<(f64, SurfacePoint)> {
+        let (d, point) = self.closest_on_faces(p, faces)?;
+        let SurfacePoint::Face { face, bary } = point else {
+            return Some((d, point));
+        };
+        let heaviest = (0..3).max_by(|&a, &b| bary[a].total_cmp(&bary[b]))?;
+        let corner = self.row(self.faces[face.0 as usize][heaviest]);
+        let gap: f64 = p.iter().zip(corner).map(|(a, b)| (a - b) * (a - b)).sum();
+        if gap <= SAME_EMBEDDING * SAME_EMBEDDING * dot(p, p) {
+            let mut unit = [0.0; 3];
+            unit[heaviest] = 1.0;
+            return Some((gap, SurfacePoint::Face { face, bary: unit }));
+        }
+        Some((d, point))
+    }
+
+    /// The closest surface point to `p` among `faces`, as the projection
+    /// finds it.
+    fn closest_on_faces(&self, p: &[f64], faces: &[u32]) -> Option<(f64, SurfacePoint)> {
         let pp = dot(p, p);
         let mut best: Option<(f64, SurfacePoint)> = None;
         for &f in faces {
@@ -222,6 +251,17 @@ pub struct Pair<'a> {
     pub phi_y: MatRef<'a, f64>,
     /// Y's lumped mass.
     pub mass_y: &'a [f64],
+}
+
+/// The functional map `C = Phi_Y^T M_Y Phi_X[T]` (`k x k`) of the vertex map
+/// `map`, in double precision. The dense rounds pull back in single
+/// precision, which leaves `C` some 1e-7 off: enough to move a point that
+/// should sit on a vertex a millionth of a barycentric weight into a face.
+pub fn pull_back(pair: &Pair<'_>, map: &[u32], k: usize) -> Mat<f64> {
+    let py = pair.phi_y.subcols(0, k);
+    let weighted = Mat::from_fn(py.nrows(), k, |v, i| py[(v, i)] * pair.mass_y[v]);
+    let pulled = Mat::from_fn(map.len(), k, |v, j| pair.phi_x[(map[v] as usize, j)]);
+    weighted.transpose() * pulled
 }
 
 /// The vertex-to-point map of `c` (`K x K`) from the vertex map `map`,
@@ -337,6 +377,36 @@ mod tests {
                 panic!()
             };
             assert!(bary.iter().any(|&b| (b - 1.0).abs() < 1e-9), "{bary:?}");
+        }
+    }
+
+    #[test]
+    fn a_point_within_the_bases_agreement_of_a_vertex_is_that_vertex_exactly() {
+        let mesh = shapes::icosphere(2, 1.0);
+        let q = positions(&mesh);
+        let surface = EmbeddedSurface::new(&mesh, &q, 3);
+        let topo = mesh.topology();
+        let around = faces_around(&topo, 0, 2);
+        let (v, w) = (
+            mesh.positions()[0],
+            mesh.positions()[topo.vertex_neighbors.row(0)[0] as usize],
+        );
+        // Moved towards a neighbour by a fraction of the norm (1): below the
+        // threshold the corner's weight is exactly 1, above it is not.
+        for (step, exact) in [(1e-8, true), (1e-4, false)] {
+            let p: Vec<f64> = (0..3)
+                .map(|i| v[i] + step * (w[i] - v[i]) / mesh_core::geometry::dist(v, w))
+                .collect();
+            let (_, point) = surface.closest(&p, &around).unwrap();
+            let SurfacePoint::Face { face, bary } = point else {
+                panic!("{point:?}")
+            };
+            let corner = mesh.faces()[face.idx()]
+                .iter()
+                .position(|&c| c == 0)
+                .unwrap();
+            assert_eq!(bary[corner] == 1.0, exact, "{step}: {bary:?}");
+            assert!(bary[corner] > 1.0 - 1e-3, "{step}: {bary:?}");
         }
     }
 }

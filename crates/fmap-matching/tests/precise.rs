@@ -1,4 +1,4 @@
-//! Vertex-to-point maps: a permuted copy comes out on the vertices
+//! Vertex-to-point maps: a permuted copy comes out exactly on the vertices
 //! themselves, and a copy with every face split in four (its extra vertices
 //! the midpoints of X's edges) lands near the true points between X's
 //! vertices.
@@ -130,7 +130,7 @@ fn by_vertex(corr: &mesh_core::Correspondence) -> Vec<(usize, SurfacePoint)> {
 }
 
 #[test]
-fn a_permuted_copy_maps_onto_its_vertices_to_within_the_bases_agreement() {
+fn a_permuted_copy_maps_onto_its_vertices_exactly() {
     for c in [Creature::Biped, Creature::Quadruped] {
         let copy = creatures::permuted_copy(c, &creature(c), 23).unwrap();
         let (sx, sy) = (Shape::new("x", copy.x.clone()), Shape::new("y", copy.y));
@@ -140,15 +140,23 @@ fn a_permuted_copy_maps_onto_its_vertices_to_within_the_bases_agreement() {
             .unwrap();
         corr.validate(sy.mesh(), &copy.x).unwrap();
         let points = by_vertex(&corr);
-        let e = errors_to(&copy.x, &copy.sym, &points, |y| {
-            let t = copy.order[y];
-            [t, t]
-        });
-        eprintln!("{}, permuted copy: {}", c.name(), summary(&e));
-        // Not exactly on them: the two eigenbases, computed apart, agree to
-        // about 1e-4 of an edge at the median and a few hundredths at worst.
-        assert!(e[e.len() / 2] < 1e-3, "{}", c.name());
-        assert!(e[e.len() - 1] < 0.1, "{}", c.name());
+        // Barycentric (1, 0, 0) on the true vertex, to the last bit.
+        let on_their_vertex = points
+            .iter()
+            .filter(|(y, p)| match *p {
+                SurfacePoint::Vertex(v) => v.0 == copy.order[*y],
+                SurfacePoint::Face { face, bary } => {
+                    let corners = copy.x.faces()[face.0 as usize];
+                    (0..3).any(|i| corners[i] == copy.order[*y] && bary[i] == 1.0)
+                }
+            })
+            .count();
+        eprintln!(
+            "{}, permuted copy: {on_their_vertex} of {} points on their vertex",
+            c.name(),
+            points.len()
+        );
+        assert_eq!(on_their_vertex, points.len(), "{}", c.name());
     }
 }
 
