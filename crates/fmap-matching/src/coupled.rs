@@ -35,6 +35,7 @@
 
 use crate::dense::{Windows, nearest_in_windows};
 use crate::rows_of;
+use crate::{FmParams, Prepared};
 use faer::{Mat, MatRef, Side};
 use mesh_core::MatchError;
 
@@ -315,6 +316,61 @@ pub fn refine(
         energies.push(energy_of(x, y, &s, &e));
     }
     Ok((s, energies))
+}
+
+/// The coupled refinement of fm's first dense map `t21` and its `C12`,
+/// with the weights of `p`: the refined state and its energies.
+pub fn from_dense(
+    x: &Prepared,
+    y: &Prepared,
+    t21: Vec<u32>,
+    c12: Mat<f64>,
+    p: &FmParams,
+) -> Result<(State, Vec<f64>), MatchError> {
+    let k = c12.nrows();
+    let normalized = |values: &[f64]| -> Vec<f64> {
+        let top = values[k - 1].max(1e-300);
+        values[..k].iter().map(|v| v / top).collect()
+    };
+    fn side<'a>(s: &'a Prepared, lambda: Vec<f64>) -> ShapeBasis<'a> {
+        ShapeBasis {
+            phi: s.spectral.phi.as_ref(),
+            mass: &s.spectral.mass,
+            lambda,
+            windows: Windows {
+                cell: &s.cell,
+                members: &s.members,
+                hoods: &s.hoods,
+            },
+        }
+    }
+    let xs = side(x, normalized(&x.spectral.values));
+    let ys = side(y, normalized(&y.spectral.values));
+    // The first map from X to Y: each subsample point of X to the
+    // subsample point of Y nearest in ZoomOut's reading with C21 = C12^T.
+    let carried_y = y.phi_sample.subcols(0, k) * &c12;
+    let sub12 = crate::zoomout::nearest_rows(x.phi_sample.subcols(0, k), carried_y.as_ref());
+    let t12: Vec<u32> = (0..x.cell.len())
+        .map(|v| y.sample[sub12[x.cell[v] as usize] as usize])
+        .collect();
+    let state = State {
+        c21: c12.transpose().to_owned(),
+        c12,
+        t21,
+        t12,
+    };
+    let weights = Weights {
+        orthogonality: 1.0,
+        bijectivity: p.w_bijectivity,
+        properness: p.w_properness,
+        laplacian: p.w_commutativity,
+    };
+    let c_step = if p.coupled_pull_back {
+        CStep::PullBack
+    } else {
+        CStep::Exact
+    };
+    refine(&xs, &ys, state, &weights, p.coupled_rounds, c_step)
 }
 
 #[cfg(test)]

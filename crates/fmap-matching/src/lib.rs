@@ -79,7 +79,9 @@
 //! ([`precise`], `precise_rings`, alternated with the functional map
 //! `precise_rounds` times), and the choice between the grown map and
 //! the map it grew from by how mixed their orientations are
-//! ([`mixed_orientation`], `keep_better_size`).
+//! ([`mixed_orientation`], `keep_better_size`), and the starts compared at
+//! several sizes, the subsample map of least geodesic distortion going on
+//! ([`distortion`], `select_paths`).
 //!
 //! What the method reaches, against pyFM's reference and the oracle of the
 //! ground truth's own `C` (`examples/oracle.rs`), is in `docs/results.md`.
@@ -93,6 +95,7 @@
 pub mod coupled;
 pub mod denoise;
 pub mod dense;
+pub mod distortion;
 pub mod fit;
 pub mod outliers;
 pub mod params;
@@ -145,6 +148,9 @@ pub struct MapEstimate {
     /// Each subsample point of Y to a subsample point of X (indices into the
     /// subsamples).
     pub map: Vec<u32>,
+    /// With several selection paths: the chosen path and its map's
+    /// geodesic distortion.
+    pub distortion: Option<(usize, f64)>,
 }
 
 /// The functional-map matcher.
@@ -265,7 +271,6 @@ impl FmMatcher {
         // there grown on to `K` (the energies at one size compare).
         let (px, py) = (x.phi_sample.as_ref(), y.phi_sample.as_ref());
         let select = p.select_size.clamp(k0, k);
-        let mut best: Option<(f64, zoomout::Iterate)> = None;
         let mut priors: Vec<Option<(Mat<f64>, usize, f64)>> = hyps
             .iter()
             .take(p.hypotheses)
@@ -283,90 +288,56 @@ impl FmMatcher {
         if p.free_start {
             priors.push(None);
         }
-        for prior in priors {
-            let c0 = fit::fit(&fit::Terms {
-                a: &a,
-                b: &b,
-                lx: &sx.values[..k0],
-                ly: &sy.values[..k0],
-                w_lap: p.w_lap,
-                operators: &operators,
-                prior,
-            })?;
-            let it = zoomout::Iterate::start(px, py, &c0).grow(px, py, select, p.step)?;
-            let e = it.energy(px, py);
-            if best.as_ref().is_none_or(|b| e < b.0) {
-                best = Some((e, it));
-            }
-        }
-        let (_, it) = best.ok_or(MatchError::NoCandidate {
-            what: "sign hypothesis",
-        })?;
+        let starts = priors
+            .into_iter()
+            .map(|prior| {
+                let c0 = fit::fit(&fit::Terms {
+                    a: &a,
+                    b: &b,
+                    lx: &sx.values[..k0],
+                    ly: &sy.values[..k0],
+                    w_lap: p.w_lap,
+                    operators: &operators,
+                    prior,
+                })?;
+                Ok(zoomout::Iterate::start(px, py, &c0))
+            })
+            .collect::<Result<Vec<_>, MatchError>>()?;
         let zoom_to = if p.subsample_k_max == 0 {
             k
         } else {
             p.subsample_k_max.clamp(select, k)
         };
-        let it = it.grow(px, py, zoom_to, p.step)?;
+        // At each comparison size, the start of lowest energy there (the
+        // earlier of equals), grown on to the end.
+        let paths = p.select_paths.max(1);
+        let mut finalists = Vec::with_capacity(paths);
+        for i in 0..paths {
+            let size = if paths == 1 {
+                select
+            } else {
+                k0 + (select - k0) * i / (paths - 1)
+            };
+            let it = zoomout::lowest_energy_at(&starts, px, py, size, p.step)?;
+            finalists.push(it.grow(px, py, zoom_to, p.step)?);
+        }
+        let (chosen, distortion) = if finalists.len() == 1 {
+            (0, None)
+        } else {
+            let maps: Vec<Vec<u32>> = finalists
+                .iter()
+                .map(|it| it.map.iter().map(|&i| x.sample[i as usize]).collect())
+                .collect();
+            let n = p.distortion_points.min(y.sample.len());
+            let (i, value) = distortion::least_distorted(null, target, &y.sample[..n], &maps)?;
+            (i, Some((i, value)))
+        };
+        let it = finalists.swap_remove(chosen);
         Ok(MapEstimate {
             c: it.c,
             map: it.map,
+            distortion,
         })
-    }
-    /// The coupled two-way refinement ([`coupled`]) from the first dense
-    /// map `t21` and `C12 = c`: the refined state and its energies.
-    fn coupled(
-        &self,
-        x: &Prepared,
-        y: &Prepared,
-        t21: Vec<u32>,
-        c12: Mat<f64>,
-    ) -> Result<(coupled::State, Vec<f64>), MatchError> {
-        let p = &self.params;
-        let k = c12.nrows();
-        let normalized = |values: &[f64]| -> Vec<f64> {
-            let top = values[k - 1].max(1e-300);
-            values[..k].iter().map(|v| v / top).collect()
-        };
-        fn side<'a>(s: &'a Prepared, lambda: Vec<f64>) -> coupled::ShapeBasis<'a> {
-            coupled::ShapeBasis {
-                phi: s.spectral.phi.as_ref(),
-                mass: &s.spectral.mass,
-                lambda,
-                windows: dense::Windows {
-                    cell: &s.cell,
-                    members: &s.members,
-                    hoods: &s.hoods,
-                },
-            }
-        }
-        let xs = side(x, normalized(&x.spectral.values));
-        let ys = side(y, normalized(&y.spectral.values));
-        // The first map from X to Y: each subsample point of X to the
-        // subsample point of Y nearest in ZoomOut's reading with C21 = C12^T.
-        let carried_y = y.phi_sample.subcols(0, k) * &c12;
-        let sub12 = zoomout::nearest_rows(x.phi_sample.subcols(0, k), carried_y.as_ref());
-        let t12: Vec<u32> = (0..x.cell.len())
-            .map(|v| y.sample[sub12[x.cell[v] as usize] as usize])
-            .collect();
-        let state = coupled::State {
-            c21: c12.transpose().to_owned(),
-            c12,
-            t21,
-            t12,
-        };
-        let weights = coupled::Weights {
-            orthogonality: 1.0,
-            bijectivity: p.w_bijectivity,
-            properness: p.w_properness,
-            laplacian: p.w_commutativity,
-        };
-        let c_step = if p.coupled_pull_back {
-            coupled::CStep::PullBack
-        } else {
-            coupled::CStep::Exact
-        };
-        coupled::refine(&xs, &ys, state, &weights, p.coupled_rounds, c_step)
     }
 }
 
@@ -395,6 +366,7 @@ impl Matcher for FmMatcher {
         let MapEstimate {
             mut c,
             map: sub_map,
+            distortion,
         } = self.functional_map(null, target)?;
         let p = &self.params;
         let x = self.prepared(null)?;
@@ -406,6 +378,10 @@ impl Matcher for FmMatcher {
             .map(|v| x.sample[sub_map[y.cell[v] as usize] as usize])
             .collect();
         let mut diagnostics = Vec::new();
+        if let Some((path, value)) = distortion {
+            diagnostics.push(("selection_path", path as f64));
+            diagnostics.push(("distortion", value));
+        }
         if p.coupled_rounds == 0 {
             // Dense rounds at each size from the subsample's up to K.
             let rounds = rounds::Rounds::new(&x, &y);
@@ -502,7 +478,7 @@ impl Matcher for FmMatcher {
                 }
             }
         } else {
-            let (state, energies) = self.coupled(&x, &y, map, c)?;
+            let (state, energies) = coupled::from_dense(&x, &y, map, c, p)?;
             map = state.t21;
             c = state.c12;
             diagnostics.push(("coupled_rounds", (energies.len() - 1) as f64));

@@ -56,6 +56,14 @@ pub struct FmParams {
     /// Size to which every hypothesis is refined before the one of lowest
     /// energy goes on alone to `k_max` (default 40).
     pub select_size: usize,
+    /// Sizes at which the starts are compared, spaced evenly from `k_init`
+    /// to `select_size` (default 1: `select_size` alone). The start of
+    /// lowest energy at each size is grown on from there, along its own
+    /// sizes, to the end of ZoomOut; of those maps the one of least
+    /// geodesic distortion ([`crate::distortion`]) goes on.
+    pub select_paths: usize,
+    /// Points of Y's subsample on which the distortion is read (default 32).
+    pub distortion_points: usize,
     /// Most ZoomOut rounds on the whole meshes at the first and the last
     /// size after the subsample; the rounds stop when the map no longer
     /// changes (default 6: a permuted copy of the default biped settles in
@@ -180,6 +188,8 @@ impl Default for FmParams {
             hypotheses: 4,
             free_start: true,
             select_size: 40,
+            select_paths: 1,
+            distortion_points: 32,
             dense_rounds: 6,
             subsample_k_max: 120,
             dense_step: 20,
@@ -235,6 +245,13 @@ impl FmParams {
             self.select_size,
             self.k_init..=self.k_max,
             "k_init..=k_max",
+        )?;
+        MatchError::check_range("select_paths", self.select_paths, 1..=8)?;
+        MatchError::check_range_of(
+            "distortion_points",
+            self.distortion_points,
+            4..=self.subsample.max(4),
+            "4..=subsample",
         )?;
         if self.energies < 2 || self.descriptor_step == 0 || self.descriptor_step > self.energies {
             return MatchError::invalid_parameter(
@@ -403,7 +420,7 @@ mod tests {
     fn every_field_with_a_range_is_checked() {
         let d = FmParams::default();
         assert_eq!(refused(d), None);
-        let cases: [(FmParams, &str); 13] = [
+        let cases: [(FmParams, &str); 15] = [
             (FmParams { tear: 0.5, ..d }, "tear"),
             (
                 FmParams {
@@ -464,6 +481,20 @@ mod tests {
                     ..d
                 },
                 "subsample_k_max",
+            ),
+            (
+                FmParams {
+                    select_paths: 0,
+                    ..d
+                },
+                "select_paths",
+            ),
+            (
+                FmParams {
+                    distortion_points: d.subsample + 1,
+                    ..d
+                },
+                "distortion_points",
             ),
         ];
         for (params, field) in cases {

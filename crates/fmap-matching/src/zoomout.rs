@@ -154,6 +154,28 @@ impl Iterate {
     }
 }
 
+/// Of `starts`, the one of lowest spectral energy once grown to `size` (the
+/// earlier of equals), grown.
+pub fn lowest_energy_at(
+    starts: &[Iterate],
+    px: MatRef<'_, f64>,
+    py: MatRef<'_, f64>,
+    size: usize,
+    step: usize,
+) -> Result<Iterate, MatchError> {
+    let mut best: Option<(f64, Iterate)> = None;
+    for start in starts {
+        let it = start.clone().grow(px, py, size, step)?;
+        let e = it.energy(px, py);
+        if best.as_ref().is_none_or(|b| e < b.0) {
+            best = Some((e, it));
+        }
+    }
+    best.map(|(_, it)| it).ok_or(MatchError::NoCandidate {
+        what: "sign hypothesis",
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
