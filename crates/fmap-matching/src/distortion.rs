@@ -15,9 +15,8 @@ use mesh_core::{MatchError, Shape};
 use std::collections::HashMap;
 use std::sync::Mutex;
 
-/// Y's probe points and the geodesic distances among them.
+/// The geodesic distances among Y's probe points.
 pub struct Probe {
-    points: Vec<u32>,
     /// `n x n`, row-major.
     d_y: Vec<f64>,
 }
@@ -25,16 +24,9 @@ pub struct Probe {
 impl Probe {
     /// The distances among `points` (vertices of Y) on `engine_y`.
     pub fn new(engine_y: &Engine, points: &[u32]) -> Result<Self, MatchError> {
-        let d_y = among(engine_y, points)?;
         Ok(Self {
-            points: points.to_vec(),
-            d_y,
+            d_y: among(engine_y, points)?,
         })
-    }
-
-    /// The probe points (vertices of Y).
-    pub fn points(&self) -> &[u32] {
-        &self.points
     }
 
     /// The distortion of the map sending probe point `i` to vertex
@@ -115,7 +107,7 @@ mod tests {
         let points: Vec<u32> = (0..24).map(|i| i * 17).collect();
         let probe = Probe::new(&engine, &points).unwrap();
         assert_eq!(probe.distortion(&engine, &points).unwrap(), 0.0);
-        // Every point sent to the antipode of its neighbour's image: far off.
+        // Every point sent to the image of the probe point five after it.
         let mut shifted = points.clone();
         shifted.rotate_left(5);
         let d = probe.distortion(&engine, &shifted).unwrap();

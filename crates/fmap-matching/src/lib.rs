@@ -321,18 +321,23 @@ impl FmMatcher {
             let it = zoomout::lowest_energy_at(&starts, px, py, size, p.step)?;
             finalists.push(it.grow(px, py, zoom_to, p.step)?);
         }
-        let (chosen, distortion) = if finalists.len() == 1 {
-            (0, None)
+        let distortion = if finalists.len() == 1 {
+            None
         } else {
-            let maps: Vec<Vec<u32>> = finalists
-                .iter()
-                .map(|it| it.map.iter().map(|&i| x.sample[i as usize]).collect())
-                .collect();
+            // Each map's images of Y's first subsample points.
             let n = p.distortion_points.min(y.sample.len());
-            let (i, value) = distortion::least_distorted(null, target, &y.sample[..n], &maps)?;
-            (i, Some((i, value)))
+            let images: Vec<Vec<u32>> = finalists
+                .iter()
+                .map(|it| it.map[..n].iter().map(|&i| x.sample[i as usize]).collect())
+                .collect();
+            Some(distortion::least_distorted(
+                null,
+                target,
+                &y.sample[..n],
+                &images,
+            )?)
         };
-        let it = finalists.swap_remove(chosen);
+        let it = finalists.swap_remove(distortion.map_or(0, |(i, _)| i));
         Ok(MapEstimate {
             c: it.c,
             map: it.map,

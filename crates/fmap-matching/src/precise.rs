@@ -258,10 +258,14 @@ pub struct Pair<'a> {
 /// precision, which leaves `C` some 1e-7 off: enough to move a point that
 /// should sit on a vertex a millionth of a barycentric weight into a face.
 pub fn pull_back(pair: &Pair<'_>, map: &[u32], k: usize) -> Mat<f64> {
-    let py = pair.phi_y.subcols(0, k);
-    let weighted = Mat::from_fn(py.nrows(), k, |v, i| py[(v, i)] * pair.mass_y[v]);
     let pulled = Mat::from_fn(map.len(), k, |v, j| pair.phi_x[(map[v] as usize, j)]);
-    weighted.transpose() * pulled
+    weighted_y(pair, k).transpose() * pulled
+}
+
+/// `M_Y Phi_Y` at size `k`, the left factor of every pull-back.
+fn weighted_y(pair: &Pair<'_>, k: usize) -> Mat<f64> {
+    let py = pair.phi_y.subcols(0, k);
+    Mat::from_fn(py.nrows(), k, |v, i| py[(v, i)] * pair.mass_y[v])
 }
 
 /// The vertex-to-point map of `c` (`K x K`) from the vertex map `map`,
@@ -280,7 +284,7 @@ pub fn deblurred_map(
     let k = c.nrows();
     let (px, py) = (pair.phi_x.subcols(0, k), pair.phi_y.subcols(0, k));
     let py_rows = crate::rows_of(py);
-    let weighted = Mat::from_fn(py.nrows(), k, |v, i| py[(v, i)] * pair.mass_y[v]);
+    let weighted = weighted_y(pair, k);
     let faces = pair.null.faces();
     let mut points = Vec::new();
     for round in 0..rounds.max(1) {
