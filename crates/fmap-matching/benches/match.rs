@@ -9,7 +9,12 @@
 //! the whole meshes from 120 by 20) and, beside them in the same run, fm
 //! with a basis of 100 at every size (`k100`, the defaults before the basis
 //! grew with the mesh; `docs/results.md`), and fm without the reflected
-//! parts' test and mending (`unmended`).
+//! parts' test and mending (`unmended`), and fm with the start chosen at
+//! `select_size` alone (`one-path`, fm before its three paths).
+//!
+//! `search-2000x100/*`: one ZoomOut map step's nearest-neighbour search
+//! on 2,000 points of 100 coordinates, in `f64` (`nearest_rows`) and in
+//! `f32` checked in `f64` (`nearest_rows_checked`, what ZoomOut runs).
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
@@ -25,13 +30,19 @@ fn bench(c: &mut Criterion) {
         mend_reflected_above: 0.5,
         ..FmParams::default()
     };
+    let one_path = FmParams {
+        select_paths: 1,
+        ..FmParams::default()
+    };
     let fm = FmMatcher::new(FmParams::default()).unwrap();
+    let one_path = FmMatcher::new(one_path).unwrap();
     let k100 = FmMatcher::new(k100).unwrap();
     let unmended = FmMatcher::new(unmended).unwrap();
     let matchers = [
         ("fm", &fm as &dyn mesh_core::Matcher),
         ("k100", &k100 as &dyn mesh_core::Matcher),
         ("unmended", &unmended as &dyn mesh_core::Matcher),
+        ("one-path", &one_path as &dyn mesh_core::Matcher),
     ];
     test_kit::bench::time_matchers(c, env!("CARGO_MANIFEST_DIR"), &[2, 3], &matchers);
     // The biped of version 1 at 25,000 vertices requested (31,970 made):
@@ -40,5 +51,22 @@ fn bench(c: &mut Criterion) {
     test_kit::bench::time_pairs(c, vec![v1], &matchers);
 }
 
-criterion_group!(benches, bench);
+fn search(c: &mut Criterion) {
+    use fmap_matching::zoomout::{nearest_rows, nearest_rows_checked};
+    let (n, k) = (2000, 100);
+    let embedding = |seed: f64| {
+        faer::Mat::from_fn(n, k, |i, j| {
+            ((i as f64 + seed) * (j as f64 + 1.0) * 0.013).sin() / (j as f64 + 1.0).sqrt()
+        })
+    };
+    let (q, db) = (embedding(0.3), embedding(0.0));
+    let mut group = c.benchmark_group("search-2000x100");
+    group.bench_function("f64", |b| b.iter(|| nearest_rows(q.as_ref(), db.as_ref())));
+    group.bench_function("checked", |b| {
+        b.iter(|| nearest_rows_checked(q.as_ref(), db.as_ref()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, search);
 criterion_main!(benches);

@@ -29,9 +29,16 @@
 //!    A fifth start has no prior at all (`free_start`): where the signature
 //!    search exchanges head and tail, the descriptors alone still orient the
 //!    map. Every
-//!    start is refined alone, so a map cannot mix the two orientations;
-//!    each is grown to size 40, and the one with the lowest spectral energy
-//!    there goes on to `K` alone.
+//!    start is refined alone, so a map cannot mix the two orientations.
+//!    Each is grown to sizes 40, 30 and 20 (`select_paths`); the start of
+//!    lowest spectral energy at each size goes on from there (a start
+//!    chosen at two sizes of the grid `20, 24, ...` once), through the
+//!    steps below, to a dense map. Of those maps the one of least
+//!    geodesic distortion on 128 spread points of Y ([`distortion`]) is
+//!    the result, the one from size 40 unless another is 4% less
+//!    distorted (`select_margin`). Where the dense rounds grow the basis
+//!    (step 6), the maps are compared after their first size's rounds
+//!    and only the chosen one grows on ([`refine`]).
 //! 4. The map ([`fit`]): `C` (`k0 x k0`, 20) minimizing descriptor
 //!    preservation `|C A - B|^2`, Laplacian commutativity and the hypothesis
 //!    as a prior on its first `11 x 11` block (weight 100, so the hypothesis
@@ -41,7 +48,7 @@
 //!    (`w_comm`, `w_orient`) but off by default (`docs/results.md` says why).
 //! 5. ZoomOut ([`zoomout`]) on 2000-point farthest-point subsamples: each
 //!    point of Y to the point of X whose embedding carried by `C^T` is nearest
-//!    its own, `C` again by least squares at a size grown by 4, up to `K`
+//!    its own (searched in f32, the nearest few checked in f64), `C` again by least squares at a size grown by 4, up to `K`
 //!    or 120, whichever is smaller (`subsample_k_max`).
 //! 6. Dense map ([`dense`], [`rounds`]): every vertex of Y to its nearest neighbour in
 //!    the carried embedding at size `K`, searched within half a wavelength
@@ -79,14 +86,14 @@
 //! ([`precise`], `precise_rings`, alternated with the functional map
 //! `precise_rounds` times), and the choice between the grown map and
 //! the map it grew from by how mixed their orientations are
-//! ([`mixed_orientation`], `keep_better_size`), and the starts compared at
-//! several sizes, the subsample map of least geodesic distortion going on
-//! ([`distortion`], `select_paths`).
+//! ([`mixed_orientation`], `keep_better_size`).
 //!
 //! What the method reaches, against pyFM's reference and the oracle of the
 //! ground truth's own `C` (`examples/oracle.rs`), is in `docs/results.md`.
 //!
 //! Cost per pair: the target's eigenbasis, `O(N K E)` for its descriptors,
+//! the ZoomOut and dense steps once per path, `O(P N log N)` for the
+//! distortion's fast marching from `P` points on each shape,
 //! `O(k0^6)` for the fit (and per operator, when on), `O(S^2 K)` per ZoomOut step on `S`
 //! subsample points, `O(N c K)` per dense round with `c` candidates per
 //! vertex (the vertices within the window; the `candidates_per_vertex`
@@ -101,6 +108,7 @@ pub mod outliers;
 pub mod params;
 pub mod precise;
 pub mod prepare;
+pub mod refine;
 pub mod reflections;
 pub mod rounds;
 pub mod spectral;
@@ -148,9 +156,6 @@ pub struct MapEstimate {
     /// Each subsample point of Y to a subsample point of X (indices into the
     /// subsamples).
     pub map: Vec<u32>,
-    /// With several selection paths: the chosen path and its map's
-    /// geodesic distortion.
-    pub distortion: Option<(usize, f64)>,
 }
 
 /// The functional-map matcher.
@@ -188,10 +193,15 @@ impl FmMatcher {
         )
     }
 
-    /// The functional map `C` (at the subsample's last size, coefficients
-    /// on X to coefficients on Y) and the subsample map, before the dense
-    /// map.
-    pub fn functional_map(&self, null: &Shape, target: &Shape) -> Result<MapEstimate, MatchError> {
+    /// The functional maps `C` (at the subsample's last size, coefficients
+    /// on X to coefficients on Y) and their subsample maps, before the
+    /// dense map: one per start chosen at the `select_paths` comparison
+    /// sizes, the one chosen at `select_size` first.
+    pub fn functional_maps(
+        &self,
+        null: &Shape,
+        target: &Shape,
+    ) -> Result<Vec<MapEstimate>, MatchError> {
         let p = &self.params;
         let x = self.prepared(null)?;
         let y = self.prepared(target)?;
@@ -308,41 +318,42 @@ impl FmMatcher {
         } else {
             p.subsample_k_max.clamp(select, k)
         };
-        // At each comparison size, the start of lowest energy there (the
-        // earlier of equals), grown on to the end.
+        // At each comparison size, from `select_size` down, the start of
+        // lowest energy there (the earlier of equals), grown on to the end
+        // along its own sizes. A start chosen at two sizes of the grid
+        // grows along the same sizes from both, so it is grown once; from
+        // a size off the grid it ends elsewhere, and only equal maps are
+        // dropped.
         let paths = p.select_paths.max(1);
-        let mut finalists = Vec::with_capacity(paths);
-        for i in 0..paths {
+        let mut growths = zoomout::Growths::new(starts, px, py, p.step);
+        let mut on_grid_starts = Vec::with_capacity(paths);
+        let mut estimates: Vec<MapEstimate> = Vec::with_capacity(paths);
+        for i in (0..paths).rev() {
             let size = if paths == 1 {
                 select
             } else {
                 k0 + (select - k0) * i / (paths - 1)
             };
-            let it = zoomout::lowest_energy_at(&starts, px, py, size, p.step)?;
-            finalists.push(it.grow(px, py, zoom_to, p.step)?);
+            let (start, it) = growths.lowest_energy_at(size)?;
+            let it = if growths.on_grid(size) {
+                if on_grid_starts.contains(&start) {
+                    continue;
+                }
+                on_grid_starts.push(start);
+                // Along the grid as far as the starts were grown.
+                growths.grown(start, growths.grid_floor(select).max(size))?
+            } else {
+                it
+            };
+            let it = it.grow(px, py, zoom_to, p.step)?;
+            if estimates.iter().all(|e| e.map != it.map) {
+                estimates.push(MapEstimate {
+                    c: it.c,
+                    map: it.map,
+                });
+            }
         }
-        let distortion = if finalists.len() == 1 {
-            None
-        } else {
-            // Each map's images of Y's first subsample points.
-            let n = p.distortion_points.min(y.sample.len());
-            let images: Vec<Vec<u32>> = finalists
-                .iter()
-                .map(|it| it.map[..n].iter().map(|&i| x.sample[i as usize]).collect())
-                .collect();
-            Some(distortion::least_distorted(
-                null,
-                target,
-                &y.sample[..n],
-                &images,
-            )?)
-        };
-        let it = finalists.swap_remove(distortion.map_or(0, |(i, _)| i));
-        Ok(MapEstimate {
-            c: it.c,
-            map: it.map,
-            distortion,
-        })
+        Ok(estimates)
     }
 }
 
@@ -368,128 +379,78 @@ impl Matcher for FmMatcher {
             Some([x, y]) => (&**x, &**y),
             None => (null, target),
         };
-        let MapEstimate {
-            mut c,
-            map: sub_map,
-            distortion,
-        } = self.functional_map(null, target)?;
+        let estimates = self.functional_maps(null, target)?;
         let p = &self.params;
         let x = self.prepared(null)?;
         let y = self.prepared(target)?;
-        let px = &x.spectral.phi;
-        let ny = target.mesh().n_vertices();
-        // First dense map: each vertex of Y searched around its cell's image.
-        let mut map: Vec<u32> = (0..ny)
-            .map(|v| x.sample[sub_map[y.cell[v] as usize] as usize])
-            .collect();
-        let mut diagnostics = Vec::new();
-        if let Some((path, value)) = distortion {
-            diagnostics.push(("selection_path", path as f64));
-            diagnostics.push(("distortion", value));
+        let refinement = refine::Refinement::new(null, target, &x, &y, p)?;
+        // Several paths: each refined in full, but where the dense rounds
+        // grow past the subsample's size (the costly part) the paths are
+        // compared after their first size's rounds and only the chosen
+        // one grows on.
+        let mut previews = estimates
+            .iter()
+            .map(|estimate| refinement.preview(estimate))
+            .collect::<Result<Vec<_>, MatchError>>()?;
+        let compare_previews = previews.len() > 1 && refinement.grows(&estimates[0]);
+        let mut refined: Vec<refine::Refined> = Vec::new();
+        if !compare_previews {
+            refined = previews
+                .drain(..)
+                .map(|pv| refinement.complete(pv))
+                .collect();
         }
-        if p.coupled_rounds == 0 {
-            // Dense rounds at each size from the subsample's up to K.
-            let rounds = rounds::Rounds::new(&x, &y);
-            let kx = rounds.size();
-            let grown = rounds.grow(map, c, p);
-            (map, c) = (grown.map, grown.c);
-            let first = grown.first;
-            diagnostics.push(("candidates_per_vertex", grown.candidates_per_vertex));
-            diagnostics.push(("dense_rounds", grown.rounds as f64));
-            // A map that mixes the orientations: the parts read the other
-            // way sent to their mirror images, then the rounds again; kept
-            // if it then keeps one reading as a good map does.
-            let normals = null.mesh().vertex_normals();
-            let topo_y = target.topology()?;
-            let mut mixed = mixed_orientation(null.mesh(), &normals, target.mesh(), &map);
-            diagnostics.push(("mixed_orientation", mixed));
-            if mixed > p.unmix_above
-                && let Some(mirror) = &*unmix::mirror(null)?
-            {
-                let mended = unmix::unmixed(
-                    null.mesh(),
-                    &normals,
-                    target.mesh(),
-                    &topo_y,
-                    &map,
-                    mirror,
-                    unmix::ROUNDS,
-                );
-                let (mended, mended_c) = rounds.settle(mended, p.dense_rounds);
-                let after = mixed_orientation(null.mesh(), &normals, target.mesh(), &mended);
-                diagnostics.push(("mixed_orientation_mended", after));
-                if after < unmix::ACCEPT_BELOW {
-                    map = mended;
-                    c = mended_c;
-                    mixed = after;
-                }
-            }
-            // A map torn into pieces: grown again from its largest piece,
-            // kept if that piece grows and the embeddings fit better.
-            let topo_x = null.topology()?;
-            let tears = tears::Tears::new(null.mesh(), &topo_x, target.mesh(), &topo_y, p.tear);
-            let torn = tears.pieces(&map);
-            let share = torn.largest_share();
-            diagnostics.push(("largest_piece", share));
-            if share < p.regrow_below {
-                let (grown, grown_c) = rounds.settle(tears.regrown(&torn, &map), p.dense_rounds);
-                let grown_share = tears.pieces(&grown).largest_share();
-                let (before, after) = (
-                    rounds.residual(&map, &rounds.pull_back(&map, kx)),
-                    rounds.residual(&grown, &grown_c),
-                );
-                diagnostics.push(("largest_piece_regrown", grown_share));
-                diagnostics.push(("residual", before));
-                diagnostics.push(("residual_regrown", after));
-                if grown_share > share && after < before {
-                    mixed = mixed_orientation(null.mesh(), &normals, target.mesh(), &grown);
-                    map = grown;
-                    c = grown_c;
-                }
-            }
-            // Parts read the other way at the scale of a ball of rings, sent
-            // to their mirror images when that makes a better map.
-            if let Some(mirror) = &*unmix::mirror(null)? {
-                let mending = reflections::Mending {
-                    x: null.mesh(),
-                    normals_x: &normals,
-                    mirror,
-                    lambda_x: &x.spectral.values,
-                    lambda_y: &y.spectral.values,
-                    rings: reflections::rings_for(ny, p.reflection_scale),
-                    above: p.mend_reflected_above,
-                    dense_rounds: p.dense_rounds,
-                };
-                if let Some((mended, mended_c)) =
-                    mending.mend(target.mesh(), &topo_y, &rounds, &map, &mut diagnostics)
-                {
-                    mixed = mixed_orientation(null.mesh(), &normals, target.mesh(), &mended);
-                    map = mended;
-                    c = mended_c;
-                }
-            }
-            // A grown map that mixed in the other orientation: keep the map
-            // it grew from if that one is more consistently oriented.
-            if let Some((first_map, first_c)) = first {
-                let (grown, start) = (
-                    mixed,
-                    mixed_orientation(null.mesh(), &normals, target.mesh(), &first_map),
-                );
-                diagnostics.push(("mixed_orientation_grown", grown));
-                diagnostics.push(("mixed_orientation_first", start));
-                if start < grown {
-                    map = first_map;
-                    c = first_c;
-                }
-            }
+        let maps: Vec<&[u32]> = if compare_previews {
+            previews.iter().map(|pv| pv.map()).collect()
         } else {
-            let (state, energies) = coupled::from_dense(&x, &y, map, c, p)?;
-            map = state.t21;
-            c = state.c12;
-            diagnostics.push(("coupled_rounds", (energies.len() - 1) as f64));
-            diagnostics.push(("coupled_energy_start", energies[0]));
-            diagnostics.push(("coupled_energy_end", energies[energies.len() - 1]));
-        }
+            refined.iter().map(|r| r.map.as_slice()).collect()
+        };
+        let mut diagnostics = vec![("paths", maps.len() as f64)];
+        let mut per_path = Vec::new();
+        // Of several dense maps, the least distorted on Y's first
+        // subsample points, unless it is not `select_margin` below the
+        // first's.
+        let chosen = if maps.len() > 1 {
+            let probe = &y.sample[..p.distortion_points.min(y.sample.len())];
+            let images: Vec<Vec<u32>> = maps
+                .iter()
+                .map(|m| probe.iter().map(|&v| m[v as usize]).collect())
+                .collect();
+            let distortions = distortion::of_maps(null, target, probe, &images)?;
+            for (i, (d, e)) in distortions.iter().zip(&estimates).enumerate() {
+                let same = e.map.iter().zip(&estimates[0].map);
+                let agreement = same.filter(|(a, b)| a == b).count() as f64 / e.map.len() as f64;
+                per_path.push((format!("distortion_{i}"), *d));
+                per_path.push((format!("agreement_{i}"), agreement));
+            }
+            let least = (1..distortions.len()).fold(0, |best, i| {
+                if distortions[i] < distortions[best] {
+                    i
+                } else {
+                    best
+                }
+            });
+            let chosen = if distortions[least] < (1.0 - p.select_margin) * distortions[0] {
+                least
+            } else {
+                0
+            };
+            diagnostics.push(("selection_path", chosen as f64));
+            chosen
+        } else {
+            0
+        };
+        let refine::Refined {
+            map,
+            c,
+            diagnostics: refined_diagnostics,
+        } = if compare_previews {
+            refinement.complete(previews.swap_remove(chosen))
+        } else {
+            refined.swap_remove(chosen)
+        };
+        diagnostics.extend(refined_diagnostics);
+        let px = &x.spectral.phi;
         let mut out = if p.precise_rings > 0 {
             let topo = null.topology()?;
             let pair = precise::Pair {
@@ -508,6 +469,9 @@ impl Matcher for FmMatcher {
         };
         for (name, value) in diagnostics {
             out = out.with_diagnostic(name, value);
+        }
+        for (name, value) in per_path {
+            out = out.with_diagnostic(&name, value);
         }
         Ok(out
             .with_diagnostic("spikes_x", x.spikes as f64)

@@ -57,13 +57,23 @@ pub struct FmParams {
     /// energy goes on alone to `k_max` (default 40).
     pub select_size: usize,
     /// Sizes at which the starts are compared, spaced evenly from `k_init`
-    /// to `select_size` (default 1: `select_size` alone). The start of
-    /// lowest energy at each size is grown on from there, along its own
-    /// sizes, to the end of ZoomOut; of those maps the one of least
-    /// geodesic distortion ([`crate::distortion`]) goes on.
+    /// to `select_size` (default 3: 20, 30 and 40; 1: `select_size`
+    /// alone). Each start that
+    /// has the lowest energy at one of these sizes is grown on from there
+    /// to the end of ZoomOut and refined to a dense map; of those maps the
+    /// one of least geodesic distortion ([`crate::distortion`]) is the
+    /// result.
     pub select_paths: usize,
-    /// Points of Y's subsample on which the distortion is read (default 32).
+    /// Points of Y's subsample on which the dense maps' distortion is read,
+    /// at most the subsample's (4 to 1024; default 128: with 32 or 64 the
+    /// default biped's topology 5 keeps a map of D 59.79 over one of 8.96).
     pub distortion_points: usize,
+    /// How far below the first path's distortion (the one chosen at
+    /// `select_size`), as a share of it, another path's must be to be
+    /// chosen instead (default 0.04: on the real isometry pairs the paths
+    /// differ by under 2%, where the maps the distortion prefers are no
+    /// better).
+    pub select_margin: f64,
     /// Most ZoomOut rounds on the whole meshes at the first and the last
     /// size after the subsample; the rounds stop when the map no longer
     /// changes (default 6: a permuted copy of the default biped settles in
@@ -188,8 +198,9 @@ impl Default for FmParams {
             hypotheses: 4,
             free_start: true,
             select_size: 40,
-            select_paths: 1,
-            distortion_points: 32,
+            select_paths: 3,
+            distortion_points: 128,
+            select_margin: 0.04,
             dense_rounds: 6,
             subsample_k_max: 120,
             dense_step: 20,
@@ -247,12 +258,7 @@ impl FmParams {
             "k_init..=k_max",
         )?;
         MatchError::check_range("select_paths", self.select_paths, 1..=8)?;
-        MatchError::check_range_of(
-            "distortion_points",
-            self.distortion_points,
-            4..=self.subsample.max(4),
-            "4..=subsample",
-        )?;
+        MatchError::check_range("distortion_points", self.distortion_points, 4..=1024)?;
         if self.energies < 2 || self.descriptor_step == 0 || self.descriptor_step > self.energies {
             return MatchError::invalid_parameter(
                 "energies",
@@ -348,6 +354,12 @@ impl FmParams {
                 format!("must be finite and >= 1, got {}", self.tear),
             );
         }
+        if !(0.0..1.0).contains(&self.select_margin) {
+            return MatchError::invalid_parameter(
+                "select_margin",
+                format!("must lie in 0..1, got {}", self.select_margin),
+            );
+        }
         if !(0.0..=1.0).contains(&self.regrow_below) {
             return MatchError::invalid_parameter(
                 "regrow_below",
@@ -420,7 +432,7 @@ mod tests {
     fn every_field_with_a_range_is_checked() {
         let d = FmParams::default();
         assert_eq!(refused(d), None);
-        let cases: [(FmParams, &str); 15] = [
+        let cases: [(FmParams, &str); 17] = [
             (FmParams { tear: 0.5, ..d }, "tear"),
             (
                 FmParams {
@@ -491,10 +503,24 @@ mod tests {
             ),
             (
                 FmParams {
-                    distortion_points: d.subsample + 1,
+                    distortion_points: 1025,
                     ..d
                 },
                 "distortion_points",
+            ),
+            (
+                FmParams {
+                    select_margin: 1.0,
+                    ..d
+                },
+                "select_margin",
+            ),
+            (
+                FmParams {
+                    select_margin: f64::NAN,
+                    ..d
+                },
+                "select_margin",
             ),
         ];
         for (params, field) in cases {
@@ -506,6 +532,7 @@ mod tests {
             descriptor_k: d.k_init,
             subsample_k_max: d.select_size,
             w_prior: 0.0,
+            select_margin: 0.0,
             ..d
         };
         assert_eq!(refused(ends), None);

@@ -127,47 +127,69 @@ impl<'a> Rounds<'a> {
     /// up to the full size by `dense_step`, `dense_rounds` at the first,
     /// `last_rounds` at the last and `growth_rounds` between, each size stopping early
     /// once the map no longer changes.
-    pub fn grow(&self, mut t: Vec<u32>, mut c: Mat<f64>, p: &FmParams) -> Grown {
-        let (start, kx) = (c.nrows(), self.kx);
-        let mut first = None;
-        let mut size = start;
-        let mut rounds_run = 0;
-        let mut candidates_per_vertex = 0.0;
-        loop {
-            let py = self.rows(size);
-            let (rounds, windows) = if size == start {
-                (p.dense_rounds, &self.windows)
-            } else if size == kx {
+    pub fn grow(&self, t: Vec<u32>, c: Mat<f64>, p: &FmParams) -> Grown {
+        self.grow_on(self.first_size(t, c, p), p)
+    }
+
+    /// The rounds at the first size alone (the first part of
+    /// [`grow`](Self::grow)).
+    pub fn first_size(&self, t: Vec<u32>, c: Mat<f64>, p: &FmParams) -> Grown {
+        let size = c.nrows();
+        let (map, c, rounds, candidates_per_vertex) =
+            self.rounds_at(t, c, size, p.dense_rounds, &self.windows);
+        Grown {
+            map,
+            c,
+            first: None,
+            candidates_per_vertex,
+            rounds,
+        }
+    }
+
+    /// A map after [`first_size`](Self::first_size) grown on to the full
+    /// size (the rest of [`grow`](Self::grow)).
+    pub fn grow_on(&self, mut g: Grown, p: &FmParams) -> Grown {
+        let kx = self.kx;
+        while g.c.nrows() < kx {
+            if p.keep_better_size && g.first.is_none() {
+                g.first = Some((g.map.clone(), g.c.clone()));
+            }
+            let size = (g.c.nrows() + p.dense_step.max(1)).min(kx);
+            let c = self.pull_back(&g.map, size);
+            let (rounds, windows) = if size == kx {
                 (p.last_rounds, &self.windows)
             } else {
                 (p.growth_rounds.min(p.dense_rounds), &self.growth_windows)
             };
-            for round in 0..=rounds {
-                let (next, searched) = self.search_in(&py, &c, size, &t, windows);
-                let settled = next == t;
-                t = next;
-                rounds_run += 1;
-                if settled || round == rounds {
-                    candidates_per_vertex = searched;
-                    break;
-                }
-                c = self.pull_back(&t, size);
-            }
-            if size == kx {
-                break;
-            }
-            if p.keep_better_size && first.is_none() {
-                first = Some((t.clone(), c.clone()));
-            }
-            size = (size + p.dense_step.max(1)).min(kx);
-            c = self.pull_back(&t, size);
+            let (map, c, run, searched) = self.rounds_at(g.map, c, size, rounds, windows);
+            (g.map, g.c, g.candidates_per_vertex) = (map, c, searched);
+            g.rounds += run;
         }
-        Grown {
-            map: t,
-            c,
-            first,
-            candidates_per_vertex,
-            rounds: rounds_run,
+        g
+    }
+
+    /// At most `rounds + 1` searches at `size` within `windows`, `C` pulled
+    /// back between them, until the map settles: the map, its `C`, the
+    /// searches run and the candidates per vertex in the last.
+    fn rounds_at(
+        &self,
+        mut t: Vec<u32>,
+        mut c: Mat<f64>,
+        size: usize,
+        rounds: usize,
+        windows: &dense::Windows,
+    ) -> (Vec<u32>, Mat<f64>, usize, f64) {
+        let py = self.rows(size);
+        let mut round = 0;
+        loop {
+            let (next, searched) = self.search_in(&py, &c, size, &t, windows);
+            let settled = next == t;
+            t = next;
+            if settled || round == rounds {
+                return (t, c, round + 1, searched);
+            }
+            c = self.pull_back(&t, size);
+            round += 1;
         }
     }
 

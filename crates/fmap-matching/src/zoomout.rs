@@ -20,31 +20,37 @@
 //! left a median error of 7.0 units (7.5 mean edges), 18% of the vertices
 //! nearer their mirror image.
 
+use crate::dense::SearchScalar;
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};
 use mesh_core::MatchError;
 use rayon::prelude::*;
 
 /// For each row of `q`, the index of the nearest row of `db` (Euclidean),
-/// by blocks of `||q||^2 + ||d||^2 - 2 q d^T`.
-pub fn nearest_rows(q: MatRef<'_, f64>, db: MatRef<'_, f64>) -> Vec<u32> {
+/// by blocks of `||q||^2 + ||d||^2 - 2 q d^T` (in `f64`, or `f32` where the
+/// order of the distances is what matters).
+pub fn nearest_rows<T: SearchScalar>(q: MatRef<'_, T>, db: MatRef<'_, T>) -> Vec<u32> {
     let nd = db.nrows();
-    let dn: Vec<f64> = (0..nd)
-        .map(|r| (0..db.ncols()).map(|c| db[(r, c)] * db[(r, c)]).sum())
+    let dn: Vec<T> = (0..nd)
+        .map(|r| {
+            (0..db.ncols()).fold(T::ZERO, |sum, c| {
+                let v = db[(r, c)];
+                sum + v * v
+            })
+        })
         .collect();
-    const BLOCK: usize = 256;
     let starts: Vec<usize> = (0..q.nrows()).step_by(BLOCK).collect();
     starts
         .par_iter()
         .flat_map_iter(|&s| {
             let e = (s + BLOCK).min(q.nrows());
-            let qb = q.subrows(s, e - s);
-            let g = qb * db.transpose();
+            // `d q^T`, so that each point of Y reads its column in order.
+            let g = db * q.subrows(s, e - s).transpose();
             (0..e - s)
                 .map(|r| {
-                    let mut best = (f64::INFINITY, 0u32);
-                    for c in 0..nd {
-                        let d = dn[c] - 2.0 * g[(r, c)];
+                    let mut best = (T::INFINITY, 0u32);
+                    for (c, &gc) in column(g.as_ref(), r).iter().enumerate() {
+                        let d = dn[c] - T::TWO * gc;
                         if d < best.0 {
                             best = (d, c as u32);
                         }
@@ -54,6 +60,17 @@ pub fn nearest_rows(q: MatRef<'_, f64>, db: MatRef<'_, f64>) -> Vec<u32> {
                 .collect::<Vec<_>>()
         })
         .collect()
+}
+
+/// Points of Y per task of the searches.
+const BLOCK: usize = 256;
+
+/// Column `j` of a column-major matrix, as a slice.
+fn column<T: SearchScalar>(m: MatRef<'_, T>, j: usize) -> &[T] {
+    m.col(j)
+        .try_as_col_major()
+        .expect("a product is column-major")
+        .as_slice()
 }
 
 /// `Phi_X[..k] C^T`: X's embedding carried into Y's basis.
@@ -79,11 +96,59 @@ pub fn energy(px: MatRef<'_, f64>, py: MatRef<'_, f64>, c: &Mat<f64>, map: &[u32
 }
 
 /// The map from `C`: each point of Y to the point of X whose carried
-/// embedding is nearest.
+/// embedding is nearest ([`nearest_rows_checked`]).
 pub fn map_from(px: MatRef<'_, f64>, py: MatRef<'_, f64>, c: &Mat<f64>) -> Vec<u32> {
     let k = c.nrows();
     let db = carried(px, c);
-    nearest_rows(py.subcols(0, k), db.as_ref())
+    nearest_rows_checked(py.subcols(0, k), db.as_ref())
+}
+
+/// [`nearest_rows`] in `f64`, searched in `f32`: for each row the rows of
+/// `db` whose `f32` distance is within the `f32` products' error of the
+/// least are compared again in `f64`, so the result is the `f64` search's
+/// (up to ties within `f64` rounding) at about the cost of the `f32` one.
+pub fn nearest_rows_checked(q: MatRef<'_, f64>, db: MatRef<'_, f64>) -> Vec<u32> {
+    let (nd, k) = (db.nrows(), db.ncols());
+    let q32 = Mat::from_fn(q.nrows(), k, |r, j| q[(r, j)] as f32);
+    let db32 = Mat::from_fn(nd, k, |r, j| db[(r, j)] as f32);
+    let norm = |m: MatRef<'_, f64>, r: usize| (0..k).map(|j| m[(r, j)] * m[(r, j)]).sum::<f64>();
+    let dn: Vec<f64> = (0..nd).map(|r| norm(db, r)).collect();
+    let dn32: Vec<f32> = dn.iter().map(|&d| d as f32).collect();
+    let dn_max = dn.iter().copied().fold(0.0, f64::max);
+    // A bound on the error of `dn - 2 q d^T` in f32 (k products summed,
+    // each term below |q|^2 + |d|^2), doubled for safety.
+    let unit = 2.0 * (k as f64 + 2.0) * f64::from(f32::EPSILON);
+    let starts: Vec<usize> = (0..q.nrows()).step_by(BLOCK).collect();
+    starts
+        .par_iter()
+        .flat_map_iter(|&s| {
+            let e = (s + BLOCK).min(q.nrows());
+            let g = db32.as_ref() * q32.subrows(s, e - s).transpose();
+            let mut d32 = vec![0.0f32; nd];
+            (0..e - s)
+                .map(|r| {
+                    let row = s + r;
+                    let mut least = f32::INFINITY;
+                    for ((d, &gc), &n) in d32.iter_mut().zip(column(g.as_ref(), r)).zip(&dn32) {
+                        *d = n - 2.0 * gc;
+                        least = least.min(*d);
+                    }
+                    let within = f64::from(least) + 2.0 * unit * (norm(q, row) + dn_max);
+                    let mut best = (f64::INFINITY, 0u32);
+                    for (c, &d) in d32.iter().enumerate() {
+                        if f64::from(d) <= within {
+                            let dot: f64 = (0..k).map(|j| q[(row, j)] * db[(c, j)]).sum();
+                            let d = dn[c] - 2.0 * dot;
+                            if d < best.0 {
+                                best = (d, c as u32);
+                            }
+                        }
+                    }
+                    best.1
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
 }
 
 /// `C` at size `k` from a map: `C^T` the least-squares solution of
@@ -154,26 +219,82 @@ impl Iterate {
     }
 }
 
-/// Of `starts`, the one of lowest spectral energy once grown to `size` (the
-/// earlier of equals), grown.
-pub fn lowest_energy_at(
-    starts: &[Iterate],
-    px: MatRef<'_, f64>,
-    py: MatRef<'_, f64>,
-    size: usize,
+/// Several starts grown along the sizes `k0, k0 + step, ...` (the grid
+/// [`Iterate::grow`] walks from `k0`), every iterate on the grid kept, so
+/// that a start grown to several sizes is grown once along the sizes their
+/// paths share.
+pub struct Growths<'a> {
+    px: MatRef<'a, f64>,
+    py: MatRef<'a, f64>,
     step: usize,
-) -> Result<Iterate, MatchError> {
-    let mut best: Option<(f64, Iterate)> = None;
-    for start in starts {
-        let it = start.clone().grow(px, py, size, step)?;
-        let e = it.energy(px, py);
-        if best.as_ref().is_none_or(|b| e < b.0) {
-            best = Some((e, it));
+    /// Each start's iterates at `k0, k0 + step, ...`, as far as grown.
+    grid: Vec<Vec<Iterate>>,
+}
+
+impl<'a> Growths<'a> {
+    /// The starts, all of one size `k0`.
+    pub fn new(
+        starts: Vec<Iterate>,
+        px: MatRef<'a, f64>,
+        py: MatRef<'a, f64>,
+        step: usize,
+    ) -> Self {
+        Self {
+            px,
+            py,
+            step: step.max(1),
+            grid: starts.into_iter().map(|s| vec![s]).collect(),
         }
     }
-    best.map(|(_, it)| it).ok_or(MatchError::NoCandidate {
-        what: "sign hypothesis",
-    })
+
+    /// Whether `size` lies on the grid.
+    pub fn on_grid(&self, size: usize) -> bool {
+        self.grid.first().is_some_and(|g| {
+            let k0 = g[0].c.nrows();
+            size >= k0 && (size - k0).is_multiple_of(self.step)
+        })
+    }
+
+    /// The largest size of the grid at or below `size` (at least `k0`).
+    pub fn grid_floor(&self, size: usize) -> usize {
+        self.grid.first().map_or(size, |g| {
+            let k0 = g[0].c.nrows();
+            k0 + (size.max(k0) - k0) / self.step * self.step
+        })
+    }
+
+    /// Start `i` grown to `size` (at least its own), as
+    /// `Iterate::grow(size)` from the start gives it.
+    pub fn grown(&mut self, i: usize, size: usize) -> Result<Iterate, MatchError> {
+        let (px, py, step) = (self.px, self.py, self.step);
+        let grid = &mut self.grid[i];
+        let k0 = grid[0].c.nrows();
+        // The last grid size at or below `size`: the path passes it.
+        let last = (size.max(k0) - k0) / step;
+        while grid.len() <= last {
+            let next = grid[grid.len() - 1].clone();
+            let k = next.c.nrows() + step;
+            grid.push(next.grow(px, py, k, step)?);
+        }
+        grid[last].clone().grow(px, py, size, step)
+    }
+
+    /// Of the starts, the one of lowest spectral energy once grown to
+    /// `size` (the earlier of equals): its index and the grown iterate.
+    pub fn lowest_energy_at(&mut self, size: usize) -> Result<(usize, Iterate), MatchError> {
+        let mut best: Option<(f64, usize, Iterate)> = None;
+        for i in 0..self.grid.len() {
+            let it = self.grown(i, size)?;
+            let e = it.energy(self.px, self.py);
+            if best.as_ref().is_none_or(|b| e < b.0) {
+                best = Some((e, i, it));
+            }
+        }
+        best.map(|(_, i, it)| (i, it))
+            .ok_or(MatchError::NoCandidate {
+                what: "sign hypothesis",
+            })
+    }
 }
 
 #[cfg(test)]
@@ -198,6 +319,56 @@ mod tests {
             let best = (0..300).map(d).fold(f64::INFINITY, f64::min);
             assert!((d(got[r] as usize) - best).abs() < 1e-9);
         }
+    }
+
+    #[test]
+    fn growths_shared_along_the_grid_are_the_growths_from_the_start() {
+        let (n, k) = (300, 24);
+        let px = Mat::from_fn(n, k, |i, j| {
+            ((i as f64 + 1.0) * (j as f64 + 1.0) * 0.37).sin()
+        });
+        let py = Mat::from_fn(n, k, |i, j| {
+            px[((i * 7 + 3) % n, j)] + 0.05 * ((i * j) as f64).cos()
+        });
+        let starts: Vec<Iterate> = (0..2)
+            .map(|s| {
+                let c0 = Mat::from_fn(6, 6, |i, j| {
+                    if i == j {
+                        1.0 - 2.0 * ((i + s) % 2) as f64
+                    } else {
+                        0.0
+                    }
+                });
+                Iterate::start(px.as_ref(), py.as_ref(), &c0)
+            })
+            .collect();
+        let mut growths = Growths::new(starts.clone(), px.as_ref(), py.as_ref(), 4);
+        // On the grid (6, 10, ...) and off it, in an order that reuses it.
+        for (i, size) in [(0, 18), (0, 12), (1, 16), (0, 24), (1, 6), (1, 21)] {
+            let shared = growths.grown(i, size).unwrap();
+            let alone = starts[i]
+                .clone()
+                .grow(px.as_ref(), py.as_ref(), size, 4)
+                .unwrap();
+            assert_eq!(shared.map, alone.map, "start {i} at {size}");
+            assert_eq!(shared.c, alone.c, "start {i} at {size}");
+        }
+        assert!(growths.on_grid(18) && !growths.on_grid(12) && !growths.on_grid(4));
+    }
+
+    #[test]
+    fn the_checked_search_agrees_with_the_f64_one() {
+        // Rows in close clusters, so that f32 alone would confuse some.
+        let db = Mat::from_fn(500, 40, |i, j| {
+            ((i / 5 * 13 + j * 7) % 17) as f64 + 1e-3 * ((i * 31 + j) % 11) as f64
+        });
+        let q = Mat::from_fn(300, 40, |i, j| db[(i, j)] + 1e-4 * ((i + j) % 3) as f64);
+        let exact = nearest_rows(q.as_ref(), db.as_ref());
+        assert_eq!(nearest_rows_checked(q.as_ref(), db.as_ref()), exact);
+        let q32 = Mat::from_fn(300, 40, |i, j| q[(i, j)] as f32);
+        let db32 = Mat::from_fn(500, 40, |i, j| db[(i, j)] as f32);
+        let rough = nearest_rows(q32.as_ref(), db32.as_ref());
+        assert_ne!(rough, exact, "the test's rows do not need the check");
     }
 
     #[test]
