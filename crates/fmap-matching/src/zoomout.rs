@@ -111,13 +111,18 @@ pub fn nearest_rows_checked(q: MatRef<'_, f64>, db: MatRef<'_, f64>) -> Vec<u32>
     let (nd, k) = (db.nrows(), db.ncols());
     let q32 = Mat::from_fn(q.nrows(), k, |r, j| q[(r, j)] as f32);
     let db32 = Mat::from_fn(nd, k, |r, j| db[(r, j)] as f32);
-    let norm = |m: MatRef<'_, f64>, r: usize| (0..k).map(|j| m[(r, j)] * m[(r, j)]).sum::<f64>();
-    let dn: Vec<f64> = (0..nd).map(|r| norm(db, r)).collect();
+    // The rows as columns, for the f64 checks, which read one row at a time.
+    let db_rows = db.transpose().to_owned();
+    let norm = |row: &[f64]| row.iter().map(|v| v * v).sum::<f64>();
+    let dn: Vec<f64> = (0..nd).map(|c| norm(column(db_rows.as_ref(), c))).collect();
     let dn32: Vec<f32> = dn.iter().map(|&d| d as f32).collect();
-    let dn_max = dn.iter().copied().fold(0.0, f64::max);
-    // A bound on the error of `dn - 2 q d^T` in f32 (k products summed,
-    // each term below |q|^2 + |d|^2), doubled for safety.
+    // A bound on the error of `|d|^2 - 2 q d^T` in f32 for one candidate
+    // `d`: `unit (|q|^2 + |d|^2)` (k products summed, each below
+    // `(|q|^2 + |d|^2) / 2`), doubled for safety. A candidate is checked
+    // in f64 if its f32 distance, less its bound, is below the least f32
+    // distance plus that one's bound.
     let unit = 2.0 * (k as f64 + 2.0) * f64::from(f32::EPSILON);
+    let bound: Vec<f64> = dn.iter().map(|&n| unit * n).collect();
     let starts: Vec<usize> = (0..q.nrows()).step_by(BLOCK).collect();
     starts
         .par_iter()
@@ -125,19 +130,26 @@ pub fn nearest_rows_checked(q: MatRef<'_, f64>, db: MatRef<'_, f64>) -> Vec<u32>
             let e = (s + BLOCK).min(q.nrows());
             let g = db32.as_ref() * q32.subrows(s, e - s).transpose();
             let mut d32 = vec![0.0f32; nd];
+            let mut q_row = vec![0.0; k];
             (0..e - s)
                 .map(|r| {
-                    let row = s + r;
-                    let mut least = f32::INFINITY;
-                    for ((d, &gc), &n) in d32.iter_mut().zip(column(g.as_ref(), r)).zip(&dn32) {
-                        *d = n - 2.0 * gc;
-                        least = least.min(*d);
+                    for (j, v) in q_row.iter_mut().enumerate() {
+                        *v = q[(s + r, j)];
                     }
-                    let within = f64::from(least) + 2.0 * unit * (norm(q, row) + dn_max);
+                    let (mut least, mut at) = (f32::INFINITY, 0);
+                    let products = d32.iter_mut().zip(column(g.as_ref(), r)).zip(&dn32);
+                    for (c, ((d, &gc), &n)) in products.enumerate() {
+                        *d = n - 2.0 * gc;
+                        if *d < least {
+                            (least, at) = (*d, c);
+                        }
+                    }
+                    let threshold = f64::from(least) + bound[at] + 2.0 * unit * norm(&q_row);
                     let mut best = (f64::INFINITY, 0u32);
                     for (c, &d) in d32.iter().enumerate() {
-                        if f64::from(d) <= within {
-                            let dot: f64 = (0..k).map(|j| q[(row, j)] * db[(c, j)]).sum();
+                        if f64::from(d) - bound[c] <= threshold {
+                            let candidate = column(db_rows.as_ref(), c);
+                            let dot: f64 = q_row.iter().zip(candidate).map(|(a, b)| a * b).sum();
                             let d = dn[c] - 2.0 * dot;
                             if d < best.0 {
                                 best = (d, c as u32);
@@ -358,9 +370,12 @@ mod tests {
 
     #[test]
     fn the_checked_search_agrees_with_the_f64_one() {
-        // Rows in close clusters, so that f32 alone would confuse some.
+        // Rows in close clusters, so that f32 alone would confuse some,
+        // and every 50th far out (a norm 1e4 times the others': each
+        // candidate's f32 error is bounded by its own norm).
         let db = Mat::from_fn(500, 40, |i, j| {
-            ((i / 5 * 13 + j * 7) % 17) as f64 + 1e-3 * ((i * 31 + j) % 11) as f64
+            let scale = if i % 50 == 7 { 1e4 } else { 1.0 };
+            scale * ((i / 5 * 13 + j * 7) % 17) as f64 + 1e-3 * ((i * 31 + j) % 11) as f64
         });
         let q = Mat::from_fn(300, 40, |i, j| db[(i, j)] + 1e-4 * ((i + j) % 3) as f64);
         let exact = nearest_rows(q.as_ref(), db.as_ref());
