@@ -40,13 +40,44 @@ impl Alignment {
     }
 }
 
-/// Mean squared distance from each point of `pts` to its nearest in `tree`.
-fn one_way(tree: &NearestNeighbors, pts: &[f64], dim: usize) -> f64 {
+/// `offset` plus the mean squared distance from each point of `pts` to its
+/// nearest in `tree`, or `None` as soon as that is known to exceed `limit`
+/// (the terms are not negative, so the sum so far bounds the whole).
+fn one_way_within(
+    tree: &NearestNeighbors,
+    pts: &[f64],
+    dim: usize,
+    offset: f64,
+    limit: f64,
+) -> Option<f64> {
     let n = (pts.len() / dim).max(1) as f64;
-    pts.chunks_exact(dim)
-        .map(|p| tree.nearest(p).map_or(0.0, |(_, d2)| d2))
-        .sum::<f64>()
-        / n
+    let mut sum = 0.0;
+    for (i, p) in pts.chunks_exact(dim).enumerate() {
+        sum += tree.nearest(p).map_or(0.0, |(_, d2)| d2);
+        if i % 64 == 63 && offset + sum / n > limit {
+            return None;
+        }
+    }
+    let total = offset + sum / n;
+    (total <= limit).then_some(total)
+}
+
+/// Options scored at once between two updates of the pruning bound.
+const CHUNK: usize = 8;
+
+/// The `beam`-th least finite chamfer of `scored` (infinity if there are
+/// fewer).
+fn beam_bound(scored: &[Alignment], beam: usize) -> f64 {
+    let mut chamfers: Vec<f64> = scored
+        .iter()
+        .map(|a| a.chamfer)
+        .filter(|c| c.is_finite())
+        .collect();
+    if beam == 0 || chamfers.len() < beam {
+        return f64::INFINITY;
+    }
+    chamfers.sort_by(f64::total_cmp);
+    chamfers[beam - 1]
 }
 
 /// The first `dim` columns of `pts` (`stride` values per point).
@@ -67,6 +98,20 @@ pub fn hypotheses(
     ky: usize,
     swappable: &[bool],
     beam: usize,
+) -> Vec<Alignment> {
+    beam_search(xs, k, ys, ky, swappable, beam, true)
+}
+
+/// [`hypotheses`], with options whose chamfer is bound to fall outside the
+/// beam dropped before it is summed in full (`prune`) or not.
+fn beam_search(
+    xs: &[f64],
+    k: usize,
+    ys: &[f64],
+    ky: usize,
+    swappable: &[bool],
+    beam: usize,
+    prune: bool,
 ) -> Vec<Alignment> {
     let trees: Vec<(Vec<f64>, NearestNeighbors)> = (1..=k)
         .map(|d| {
@@ -105,19 +150,40 @@ pub fn hypotheses(
         }
         let (xp, tree_x) = &trees[j];
         let dim = j + 1;
-        let mut scored: Vec<Alignment> = options
-            .into_par_iter()
-            .map(|columns| {
-                let a = Alignment {
-                    columns,
-                    chamfer: 0.0,
-                };
-                let ya = a.apply(ys, ky);
+        // The symmetric chamfer of each option, or infinity once it is
+        // known to exceed `limit`.
+        let score = |columns: Vec<(usize, f64)>, limit: f64| {
+            let a = Alignment {
+                columns,
+                chamfer: 0.0,
+            };
+            let ya = a.apply(ys, ky);
+            let chamfer = one_way_within(tree_x, &ya, dim, 0.0, limit).and_then(|from_y| {
                 let tree_y = NearestNeighbors::new(&ya, dim);
-                let chamfer = one_way(&tree_y, xp, dim) + one_way(tree_x, &ya, dim);
-                Alignment { chamfer, ..a }
-            })
-            .collect();
+                one_way_within(&tree_y, xp, dim, from_y, limit)
+            });
+            Alignment {
+                chamfer: chamfer.unwrap_or(f64::INFINITY),
+                ..a
+            }
+        };
+        // The options in fixed chunks, each in parallel; the `beam`-th
+        // least chamfer of those scored so far bounds that of all, so an
+        // option found above it would be cut anyway.
+        let mut scored: Vec<Alignment> = Vec::with_capacity(options.len());
+        let mut options = options.into_iter();
+        loop {
+            let chunk: Vec<_> = options.by_ref().take(beam.max(CHUNK)).collect();
+            if chunk.is_empty() {
+                break;
+            }
+            let limit = if prune {
+                beam_bound(&scored, beam)
+            } else {
+                f64::INFINITY
+            };
+            scored.par_extend(chunk.into_par_iter().map(|columns| score(columns, limit)));
+        }
         scored.sort_by(|a, b| a.chamfer.total_cmp(&b.chamfer));
         scored.truncate(beam);
         kept = scored;
@@ -170,6 +236,27 @@ mod tests {
         // Without the swap allowed, the best has a larger Chamfer distance.
         let h = hypotheses(&xs, k, &ys, ky, &[false; 4], 4);
         assert!(h[0].chamfer > 1e-6);
+    }
+
+    #[test]
+    fn pruning_keeps_the_beam_of_the_full_search() {
+        // Many near-equal options: every swap allowed, a noisy copy.
+        let (n, k) = (500, 6);
+        let xs = cloud(3, n, k);
+        let ys: Vec<f64> = cloud(4, n, k)
+            .iter()
+            .zip(&xs)
+            .map(|(noise, x)| x + 0.3 * noise)
+            .collect();
+        for beam in [1, 3, 6] {
+            let pruned = beam_search(&xs, k, &ys, k, &[true; 6], beam, true);
+            let full = beam_search(&xs, k, &ys, k, &[true; 6], beam, false);
+            assert_eq!(pruned.len(), beam);
+            for (p, f) in pruned.iter().zip(&full) {
+                assert_eq!(p.columns, f.columns, "beam {beam}");
+                assert_eq!(p.chamfer.to_bits(), f.chamfer.to_bits(), "beam {beam}");
+            }
+        }
     }
 
     #[test]
