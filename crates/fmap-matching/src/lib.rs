@@ -38,7 +38,9 @@
 //!    the result, the one from size 40 unless another is 4% less
 //!    distorted (`select_margin`). Where the dense rounds grow the basis
 //!    (step 6), the maps are compared after their first size's rounds
-//!    and only the chosen one grows on ([`refine`]).
+//!    and only the chosen one grows on ([`refine`]); a path whose
+//!    subsample map is the first's mirror image is dropped before those
+//!    rounds (`mirrored_above`).
 //! 4. The map ([`fit`]): `C` (`k0 x k0`, 20) minimizing descriptor
 //!    preservation `|C A - B|^2`, Laplacian commutativity and the hypothesis
 //!    as a prior on its first `11 x 11` block (weight 100, so the hypothesis
@@ -380,11 +382,26 @@ impl Matcher for FmMatcher {
             Some([x, y]) => (&**x, &**y),
             None => (null, target),
         };
-        let estimates = self.functional_maps(null, target)?;
+        let mut estimates = self.functional_maps(null, target)?;
         let p = &self.params;
         let x = self.prepared(null)?;
         let y = self.prepared(target)?;
         let refinement = refine::Refinement::new(null, target, &x, &y, p)?;
+        // Before the costly comparison, the paths that are the first's
+        // mirror image dropped.
+        let mut mirrored_paths = 0;
+        if estimates.len() > 1
+            && refinement.grows(&estimates[0])
+            && let Some(mirror) = &*unmix::mirror(null)?
+        {
+            let first = estimates[0].map.clone();
+            let before = estimates.len();
+            estimates.retain(|e| {
+                e.map == first
+                    || refine::mirrored_agreement(&x, mirror, &first, &e.map) < p.mirrored_above
+            });
+            mirrored_paths = before - estimates.len();
+        }
         // Several paths: each refined in full, but where the dense rounds
         // grow past the subsample's size (the costly part) the paths are
         // compared after their first size's rounds and only the chosen
@@ -406,7 +423,10 @@ impl Matcher for FmMatcher {
         } else {
             refined.iter().map(|r| r.map.as_slice()).collect()
         };
-        let mut diagnostics = vec![("paths", maps.len() as f64)];
+        let mut diagnostics = vec![
+            ("paths", maps.len() as f64),
+            ("mirrored_paths", mirrored_paths as f64),
+        ];
         let mut per_path = Vec::new();
         // Of several dense maps, the least distorted on Y's first
         // subsample points, unless it is not `select_margin` below the

@@ -74,6 +74,15 @@ pub struct FmParams {
     /// differ by under 2%, where the maps the distortion prefers are no
     /// better).
     pub select_margin: f64,
+    /// Where the paths are compared after the first dense size (the basis
+    /// grows past the subsample's), a path whose subsample map agrees with
+    /// the first's mirror image (under the null's mirror map, read by
+    /// X's subsample cells: [`crate::refine::mirrored_agreement`]) on at
+    /// least this share of Y's subsample is dropped
+    /// before its dense rounds (default 0.9): the mirror image of a map
+    /// has its distortion and, by the benchmark's measure, its error, so
+    /// comparing the two compares noise.
+    pub mirrored_above: f64,
     /// Most ZoomOut rounds on the whole meshes at the first and the last
     /// size after the subsample; the rounds stop when the map no longer
     /// changes (default 6: a permuted copy of the default biped settles in
@@ -201,6 +210,7 @@ impl Default for FmParams {
             select_paths: 3,
             distortion_points: 128,
             select_margin: 0.04,
+            mirrored_above: 0.9,
             dense_rounds: 6,
             subsample_k_max: 120,
             dense_step: 20,
@@ -360,6 +370,12 @@ impl FmParams {
                 format!("must lie in 0..1, got {}", self.select_margin),
             );
         }
+        if !(self.mirrored_above > 0.0 && self.mirrored_above <= 1.0) {
+            return MatchError::invalid_parameter(
+                "mirrored_above",
+                format!("must lie in (0, 1], got {}", self.mirrored_above),
+            );
+        }
         if !(0.0..=1.0).contains(&self.regrow_below) {
             return MatchError::invalid_parameter(
                 "regrow_below",
@@ -432,7 +448,7 @@ mod tests {
     fn every_field_with_a_range_is_checked() {
         let d = FmParams::default();
         assert_eq!(refused(d), None);
-        let cases: [(FmParams, &str); 17] = [
+        let cases: [(FmParams, &str); 18] = [
             (FmParams { tear: 0.5, ..d }, "tear"),
             (
                 FmParams {
@@ -521,6 +537,13 @@ mod tests {
                     ..d
                 },
                 "select_margin",
+            ),
+            (
+                FmParams {
+                    mirrored_above: 0.0,
+                    ..d
+                },
+                "mirrored_above",
             ),
         ];
         for (params, field) in cases {

@@ -46,6 +46,22 @@ impl Preview {
     }
 }
 
+/// The share of Y's subsample points that `other` sends to the mirror
+/// image of their image under `first` (both maps from Y's subsample to
+/// X's), read by X's subsample cells: the same cell or one sharing an edge
+/// with it.
+pub fn mirrored_agreement(x: &Prepared, mirror: &[u32], first: &[u32], other: &[u32]) -> f64 {
+    let agree = first
+        .iter()
+        .zip(other)
+        .filter(|&(&a, b)| {
+            let image = mirror[x.sample[a as usize] as usize];
+            x.adjacent[x.cell[image as usize] as usize].contains(b)
+        })
+        .count();
+    agree as f64 / first.len().max(1) as f64
+}
+
 /// One pair's set-up for refining its maps.
 pub struct Refinement<'a> {
     null: &'a Shape,
@@ -235,5 +251,39 @@ impl<'a> Refinement<'a> {
             c,
             diagnostics,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{FmMatcher, FmParams};
+    use mesh_core::{shapes, symmetry};
+
+    #[test]
+    fn a_map_and_its_mirror_image_agree_under_the_mirror() {
+        // The icosphere is its own mirror image under x -> -x.
+        let mesh = shapes::icosphere(3, 1.0);
+        let mirror = symmetry::mirror_map(&mesh, Some(symmetry::Axis::X), 1.0)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .map;
+        let fm = FmMatcher::new(FmParams {
+            subsample: 200,
+            ..FmParams::default()
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        let x = fm
+            .prepared(&Shape::new("x", mesh))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let identity: Vec<u32> = (0..x.sample.len() as u32).collect();
+        let mirrored: Vec<u32> = x
+            .sample
+            .iter()
+            .map(|&v| x.cell[mirror[v as usize] as usize])
+            .collect();
+        assert_eq!(mirrored_agreement(&x, &mirror, &identity, &mirrored), 1.0);
+        // The map itself is its mirror image only near the plane x = 0.
+        let itself = mirrored_agreement(&x, &mirror, &identity, &identity);
+        assert!(itself < 0.3, "{itself}");
     }
 }
