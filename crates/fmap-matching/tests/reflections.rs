@@ -74,13 +74,7 @@ fn a_part_read_the_other_way_is_sent_to_its_mirror_image() {
     for &v in &order[..n / 5] {
         reflected[v] = mirror[v];
     }
-    let edges: Vec<f64> = x_mesh
-        .faces()
-        .iter()
-        .flat_map(|f| (0..3).map(move |i| (f[i], f[(i + 1) % 3])))
-        .map(|(a, b)| dist(positions[a as usize], positions[b as usize]))
-        .collect();
-    let mean_edge = edges.iter().sum::<f64>() / edges.len() as f64;
+    let mean_edge = x_mesh.mean_edge_length();
     // The share of vertices sent more than two mean edges from the truth.
     let astray = |t: &[u32]| {
         let far =
