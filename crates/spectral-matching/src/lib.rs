@@ -22,8 +22,9 @@
 //!    "eigensignatures"). Near-degenerate eigenvectors exchange and mix
 //!    between samplings of a shape, which no density tells apart; so every
 //!    order and sign of the first five is scored by the Chamfer distance
-//!    between small subsamples of the two embeddings, and the best
-//!    [`CANDIDATES`] start a short registration each.
+//!    between small subsamples of the two embeddings ([`chamfer`], by
+//!    branch and bound on lower bounds from the first coordinates), and the
+//!    best [`CANDIDATES`] start a short registration each.
 //! 3. Registration ([`em`]): EM with subsampled vertices of X as observations
 //!    and those of Y, aligned, as Gaussian centres plus a uniform outlier
 //!    cluster, for an orthogonal transform. Every short registration is
@@ -51,6 +52,7 @@
 //! every vertex of Y. Memory `O((N + M) refine_k)`.
 
 pub mod align;
+pub mod chamfer;
 pub mod em;
 pub mod params;
 
@@ -262,7 +264,7 @@ impl Matcher for SpectralMatcher {
         let ys = rows(&y, k, &iy, SEARCH_POINTS);
         let searched = k.min(SEARCHED_COLUMNS);
         let mut trials: Vec<(align::Alignment, em::Registration)> =
-            align::best_by_chamfer(&xs, &ys, k, searched, &a, CANDIDATES)
+            chamfer::best_by_chamfer(&xs, &ys, k, searched, &a, CANDIDATES)
                 .into_iter()
                 .map(|(trial, _)| {
                     let ya = align::apply(&ys, k, &trial);
