@@ -114,6 +114,7 @@ pub mod prepare;
 pub mod refine;
 pub mod reflections;
 pub mod rounds;
+pub mod shortcuts;
 pub mod spectral;
 pub mod tears;
 pub mod unmix;
@@ -374,6 +375,51 @@ impl Matcher for FmMatcher {
     }
 
     fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+        let (out, map) = self.correspond_once(null, target)?;
+        let ratio = self.params.shortcut_ratio;
+        if ratio == 0.0 {
+            return Ok(out);
+        }
+        let (topo_x, topo_y) = (null.topology()?, target.topology()?);
+        let edges =
+            shortcuts::shortcut_edges(null.mesh(), &topo_x, target.mesh(), &topo_y, &map, ratio);
+        let found = edges.len() as f64;
+        let Some(cut) = (!edges.is_empty())
+            .then(|| shortcuts::cut(target.mesh(), &topo_y, &edges))
+            .flatten()
+        else {
+            return Ok(out
+                .with_diagnostic("shortcut_edges", found)
+                .with_diagnostic("shortcuts_cut", 0.0));
+        };
+        let cut = Shape::new(format!("{} without shortcuts", target.name()), cut);
+        let (cut_out, cut_map) = self.correspond_once(null, &cut)?;
+        // Both maps judged on the shape without the shortcuts, where
+        // geodesics are those of the shape before the weld.
+        let y = self.prepared(&cut)?;
+        let probe = &y.sample[..self.params.distortion_points.min(y.sample.len())];
+        let images: Vec<Vec<u32>> = [&map, &cut_map]
+            .iter()
+            .map(|m| probe.iter().map(|&v| m[v as usize]).collect())
+            .collect();
+        let d = distortion::of_maps(null, &cut, probe, &images)?;
+        let kept = if d[1] < d[0] { cut_out } else { out };
+        Ok(kept
+            .with_diagnostic("shortcut_edges", found)
+            .with_diagnostic("shortcuts_cut", 1.0)
+            .with_diagnostic("shortcut_distortion_before", d[0])
+            .with_diagnostic("shortcut_distortion_after", d[1]))
+    }
+}
+
+impl FmMatcher {
+    /// fm's map of one pair, as a correspondence and as a vertex map (the
+    /// vertices nearest its points).
+    fn correspond_once(
+        &self,
+        null: &Shape,
+        target: &Shape,
+    ) -> Result<(Correspondence, Vec<u32>), MatchError> {
         let Denoised {
             smoothed,
             roughness_ratio,
@@ -483,7 +529,7 @@ impl Matcher for FmMatcher {
             };
             let c = precise::pull_back(&pair, &map, c.nrows());
             let (points, _) =
-                precise::deblurred_map(&pair, c, map, p.precise_rings, p.precise_rounds);
+                precise::deblurred_map(&pair, c, map.clone(), p.precise_rings, p.precise_rounds);
             precise::dense_correspondence(points)
         } else {
             Correspondence::dense(&map)
@@ -494,11 +540,12 @@ impl Matcher for FmMatcher {
         for (name, value) in per_path {
             out = out.with_diagnostic(&name, value);
         }
-        Ok(out
+        let out = out
             .with_diagnostic("spikes_x", x.spikes as f64)
             .with_diagnostic("spikes_y", y.spikes as f64)
             .with_diagnostic("roughness_ratio", roughness_ratio)
-            .with_diagnostic("denoised_y", f64::from(u8::from(smoothed.is_some()))))
+            .with_diagnostic("denoised_y", f64::from(u8::from(smoothed.is_some())));
+        Ok((out, map))
     }
 }
 

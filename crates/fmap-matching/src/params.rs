@@ -83,6 +83,12 @@ pub struct FmParams {
     /// has its distortion and, by the benchmark's measure, its error, so
     /// comparing the two compares noise.
     pub mirrored_above: f64,
+    /// A change of topology read off the map ([`crate::shortcuts`]): an
+    /// edge of Y whose ends' images lie close in space but more than this
+    /// many times its length apart along X's edges crosses a shortcut;
+    /// where some do, Y without their faces is matched again and the less
+    /// distorted of the two maps kept (0: off).
+    pub shortcut_ratio: f64,
     /// Most ZoomOut rounds on the whole meshes at the first and the last
     /// size after the subsample; the rounds stop when the map no longer
     /// changes (default 6: a permuted copy of the default biped settles in
@@ -211,6 +217,7 @@ impl Default for FmParams {
             distortion_points: 128,
             select_margin: 0.04,
             mirrored_above: 0.9,
+            shortcut_ratio: 0.0,
             dense_rounds: 6,
             subsample_k_max: 120,
             dense_step: 20,
@@ -376,6 +383,17 @@ impl FmParams {
                 format!("must lie in (0, 1], got {}", self.mirrored_above),
             );
         }
+        if !(self.shortcut_ratio == 0.0
+            || self.shortcut_ratio >= 2.0 && self.shortcut_ratio.is_finite())
+        {
+            return MatchError::invalid_parameter(
+                "shortcut_ratio",
+                format!(
+                    "must be 0 (off) or finite and >= 2, got {}",
+                    self.shortcut_ratio
+                ),
+            );
+        }
         if !(0.0..=1.0).contains(&self.regrow_below) {
             return MatchError::invalid_parameter(
                 "regrow_below",
@@ -448,7 +466,7 @@ mod tests {
     fn every_field_with_a_range_is_checked() {
         let d = FmParams::default();
         assert_eq!(refused(d), None);
-        let cases: [(FmParams, &str); 18] = [
+        let cases: [(FmParams, &str); 19] = [
             (FmParams { tear: 0.5, ..d }, "tear"),
             (
                 FmParams {
@@ -544,6 +562,13 @@ mod tests {
                     ..d
                 },
                 "mirrored_above",
+            ),
+            (
+                FmParams {
+                    shortcut_ratio: 1.5,
+                    ..d
+                },
+                "shortcut_ratio",
             ),
         ];
         for (params, field) in cases {
