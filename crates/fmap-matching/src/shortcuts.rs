@@ -52,13 +52,22 @@ pub fn shortcut_edges(
         .collect()
 }
 
-/// Y without the faces of `edges`, if every vertex keeps a face and Y
-/// keeps its number of pieces; `None` otherwise (the cut would leave
-/// loose vertices or split Y, and the basis of such a shape is not Y's).
+/// Faces of one tube at most: a tube of the topology class has six, and a
+/// crossing edge whose spread passes this is not a tube's.
+const TUBE_FACES: usize = 12;
+
+/// A vertex lies on one side of a crossing edge when it is nearer one end
+/// than the other by more than this share of the edge's length.
+const SIDE_MARGIN: f64 = 0.1;
+
+/// Y without the tubes that `edges` cross ([`tube_across`]), if every
+/// vertex keeps a face and Y keeps its number of pieces; `None` otherwise
+/// (the cut would leave loose vertices or split Y, and the basis of such a
+/// shape is not Y's).
 pub fn cut(y: &TriMesh, topo_y: &Topology, edges: &[u32]) -> Option<TriMesh> {
     let mut dropped = vec![false; y.faces().len()];
     for &e in edges {
-        for &f in topo_y.edge_faces.row(e as usize) {
+        for f in tube_across(y, topo_y, e).unwrap_or_default() {
             dropped[f as usize] = true;
         }
     }
@@ -80,6 +89,76 @@ pub fn cut(y: &TriMesh, topo_y: &Topology, edges: &[u32]) -> Option<TriMesh> {
     }
     let mesh = TriMesh::new(y.positions().to_vec(), faces).ok()?;
     (mesh.topology().n_components() == topo_y.n_components()).then_some(mesh)
+}
+
+/// The faces of the tube that edge `e` of Y crosses, if it crosses one.
+///
+/// A map reveals some of a tube's edges, not always all, and a tube cut in
+/// part is still a handle. So from `e = (u, v)` the tube spreads over the
+/// faces joined by edges that cross between the two sides (one end
+/// clearly nearer `u` in space, the other clearly nearer `v`, no longer
+/// than twice `e`). It is a tube if it closes within `TUBE_FACES` faces
+/// into a ring whose two rims lie one on each side (every edge of its
+/// border has both ends on one side, and both sides have some): the
+/// border of the faces around an edge that runs along the surface passes
+/// through vertices about halfway between its ends.
+pub fn tube_across(y: &TriMesh, topo_y: &Topology, e: u32) -> Option<Vec<u32>> {
+    let py = y.positions();
+    let [u, v] = topo_y.edges[e as usize];
+    let (pu, pv) = (py[u as usize], py[v as usize]);
+    let span = dist(pu, pv);
+    // +1 nearer `u`, -1 nearer `v`, 0 about halfway.
+    let side = |w: u32| {
+        let nearer_u = dist(py[w as usize], pv) - dist(py[w as usize], pu);
+        if nearer_u.abs() <= SIDE_MARGIN * span {
+            0
+        } else {
+            nearer_u.signum() as i32
+        }
+    };
+    let crosses = |g: u32| {
+        let [a, b] = topo_y.edges[g as usize];
+        side(a) * side(b) < 0 && dist(py[a as usize], py[b as usize]) <= 2.0 * span
+    };
+    let mut tube: Vec<u32> = topo_y.edge_faces.row(e as usize).to_vec();
+    let mut next = 0;
+    while next < tube.len() {
+        if tube.len() > TUBE_FACES {
+            return None;
+        }
+        let f = tube[next] as usize;
+        next += 1;
+        for &g in &topo_y.face_edges[f] {
+            if crosses(g) {
+                for &h in topo_y.edge_faces.row(g as usize) {
+                    if !tube.contains(&h) {
+                        tube.push(h);
+                    }
+                }
+            }
+        }
+    }
+    // The border: edges of the tube's faces with one face in the tube.
+    let mut rims = [false; 2];
+    for &f in &tube {
+        for &g in &topo_y.face_edges[f as usize] {
+            let inside = topo_y
+                .edge_faces
+                .row(g as usize)
+                .iter()
+                .filter(|h| tube.contains(h))
+                .count();
+            if inside == 1 {
+                let [a, b] = topo_y.edges[g as usize];
+                match (side(a), side(b)) {
+                    (1, 1) => rims[0] = true,
+                    (-1, -1) => rims[1] = true,
+                    _ => return None,
+                }
+            }
+        }
+    }
+    (rims[0] && rims[1]).then_some(tube)
 }
 
 /// X's edge graph, for searches that stop at a radius.
@@ -165,105 +244,114 @@ mod tests {
     use super::*;
     use mesh_core::shapes;
 
-    /// Two unit squares of a grid side by side in the plane z = 0, `gap`
-    /// apart along x, and the same with a tube of two faces across the gap.
-    fn two_sheets(gap: f64) -> (TriMesh, TriMesh) {
-        let n = 8;
+    const N: u32 = 8;
+
+    /// Two unit squares of a grid, one above the other `gap` apart, the
+    /// vertices of the upper `(N + 1)^2` after the lower's, with faces of
+    /// the same orientation.
+    fn two_sheets(gap: f64) -> (Vec<Vec3>, Vec<[u32; 3]>) {
         let mut positions = Vec::new();
         let mut faces = Vec::new();
-        for sheet in 0..2 {
+        for sheet in 0..2u32 {
             let base = positions.len() as u32;
-            let x0 = sheet as f64 * (1.0 + gap);
-            for j in 0..=n {
-                for i in 0..=n {
-                    positions.push([x0 + i as f64 / n as f64, j as f64 / n as f64, 0.0]);
+            for j in 0..=N {
+                for i in 0..=N {
+                    let (x, y) = (f64::from(i) / f64::from(N), f64::from(j) / f64::from(N));
+                    positions.push([x, y, f64::from(sheet) * gap]);
                 }
             }
-            let at = |i: u32, j: u32| base + j * (n as u32 + 1) + i;
-            for j in 0..n as u32 {
-                for i in 0..n as u32 {
+            let at = |i: u32, j: u32| base + j * (N + 1) + i;
+            for j in 0..N {
+                for i in 0..N {
                     faces.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
                     faces.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
                 }
             }
         }
-        let open = TriMesh::new(positions.clone(), faces.clone()).unwrap_or_else(|e| panic!("{e}"));
-        // The right edge of the first sheet's middle row to the left edge of
-        // the second's.
-        let side = (n as u32 + 1) * (n as u32 + 1);
-        let (p0, p1) = (4 * (n as u32 + 1) + n as u32, 5 * (n as u32 + 1) + n as u32);
-        let (q0, q1) = (side + 4 * (n as u32 + 1), side + 5 * (n as u32 + 1));
-        faces.push([p0, q0, q1]);
-        faces.push([p0, q1, p1]);
-        let welded = TriMesh::new(positions, faces).unwrap_or_else(|e| panic!("{e}"));
-        (open, welded)
+        (positions, faces)
+    }
+
+    /// `faces` with the face `f` of the lower sheet and its twin above
+    /// replaced by a tube of six faces between their corners.
+    fn welded(faces: &[[u32; 3]], f: usize) -> Vec<[u32; 3]> {
+        let side = (N + 1) * (N + 1);
+        let twin = f + (2 * N * N) as usize;
+        let (a, b) = (faces[f], faces[twin]);
+        assert_eq!(b, a.map(|v| v + side));
+        let mut out: Vec<[u32; 3]> = faces
+            .iter()
+            .enumerate()
+            .filter(|&(g, _)| g != f && g != twin)
+            .map(|(_, &g)| g)
+            .collect();
+        for k in 0..3 {
+            let l = (k + 1) % 3;
+            out.push([a[k], a[l], b[l]]);
+            out.push([a[k], b[l], b[k]]);
+        }
+        out
     }
 
     #[test]
     fn the_tube_across_a_gap_is_found_and_cut_and_nothing_else() {
-        // X: the two sheets joined by a long band, so that the sheets'
-        // facing edges are close in space but far apart along X.
-        let (open, welded) = two_sheets(0.125);
-        let mut positions = open.positions().to_vec();
-        let mut faces = open.faces().to_vec();
-        let n = 8u32;
-        let side = (n + 1) * (n + 1);
-        // A band from the first sheet's bottom edge down, across and up to
-        // the second's, one row of quads 1.5 deep on each side.
-        let bottom = |s: u32, i: u32| s * side + i;
-        let first_new = positions.len() as u32;
-        for s in 0..2u32 {
-            for i in 0..=n {
-                let p = open.positions()[bottom(s, i) as usize];
-                positions.push([p[0], -1.5, 0.0]);
-            }
+        // X: the two sheets a quarter apart joined along x = 0 by a band,
+        // so that points near x = 1 lie a quarter apart in space and nearly
+        // two apart along X.
+        let (positions, mut faces) = two_sheets(0.25);
+        let side = (N + 1) * (N + 1);
+        for j in 0..N {
+            let (a0, a1) = (j * (N + 1), (j + 1) * (N + 1));
+            faces.push([a0, a0 + side, a1 + side]);
+            faces.push([a0, a1 + side, a1]);
         }
-        let low = |s: u32, i: u32| first_new + s * (n + 1) + i;
-        for s in 0..2u32 {
-            for i in 0..n {
-                faces.push([low(s, i), low(s, i + 1), bottom(s, i + 1)]);
-                faces.push([low(s, i), bottom(s, i + 1), bottom(s, i)]);
-            }
-        }
-        faces.push([low(0, n), low(1, 0), low(1, 1)]);
-        faces.push([low(0, n), low(1, 1), low(0, n - 1)]);
         let x = TriMesh::new(positions.clone(), faces.clone()).unwrap_or_else(|e| panic!("{e}"));
-        // Y: the same with the tube across the gap.
-        faces.extend_from_slice(&welded.faces()[open.faces().len()..]);
-        let y = TriMesh::new(positions, faces).unwrap_or_else(|e| panic!("{e}"));
+        // Y: a face near x = 1 and its twin replaced by a tube.
+        let f = (2 * (4 * N + 6)) as usize;
+        let y = TriMesh::new(positions, welded(&faces, f)).unwrap_or_else(|e| panic!("{e}"));
         let (topo_x, topo_y) = (x.topology(), y.topology());
         let identity: Vec<u32> = (0..y.n_vertices() as u32).collect();
         let found = shortcut_edges(&x, &topo_x, &y, &topo_y, &identity, 4.0);
-        // The tube's two faces have three edges across the gap.
         let across: Vec<[u32; 2]> = found.iter().map(|&e| topo_y.edges[e as usize]).collect();
-        assert_eq!(across.len(), 3, "{across:?}");
+        assert!(!across.is_empty());
         for [u, v] in across {
             assert!((u < side) != (v < side), "{u} {v}");
         }
-        let cut_y = cut(&y, &topo_y, &found).unwrap_or_else(|| panic!("not cut"));
-        assert_eq!(cut_y.faces(), x.faces());
+        // Y cut is X without the two faces the tube replaced, from any
+        // one of the edges found.
+        let expected: Vec<[u32; 3]> = welded(&faces, f)[..faces.len() - 2].to_vec();
+        for &e in &found {
+            let cut_y = cut(&y, &topo_y, &[e]).unwrap_or_else(|| panic!("not cut"));
+            assert_eq!(cut_y.faces(), expected.as_slice());
+        }
         // X under the identity has no shortcut.
         assert!(shortcut_edges(&x, &topo_x, &x, &topo_x, &identity, 4.0).is_empty());
     }
 
     #[test]
-    fn a_cut_that_would_loosen_a_vertex_or_split_the_shape_is_refused() {
-        let mesh = shapes::icosphere(1, 1.0);
+    fn an_edge_along_the_surface_is_not_cut() {
+        // On a sphere the faces between the two sides of an edge run all
+        // round it: no tube.
+        let mesh = shapes::icosphere(3, 1.0);
         let topo = mesh.topology();
-        // Every edge of vertex 0: it would keep no face.
-        let star: Vec<u32> = (0..topo.edges.len() as u32)
-            .filter(|&e| topo.edges[e as usize].contains(&0))
-            .collect();
-        assert!(cut(&mesh, &topo, &star).is_none());
-        // The two sheets without their tube are two pieces, the welded one.
-        let (_, welded) = two_sheets(0.125);
-        let topo_w = welded.topology();
-        let tube: Vec<u32> = (0..topo_w.edges.len() as u32)
-            .filter(|&e| {
-                let [u, v] = topo_w.edges[e as usize];
-                (u < 81) != (v < 81)
+        let cut_mesh = cut(&mesh, &topo, &[0, 100, 500]).unwrap_or_else(|| panic!("not cut"));
+        assert_eq!(cut_mesh.faces(), mesh.faces());
+    }
+
+    #[test]
+    fn a_cut_that_would_split_the_shape_is_refused() {
+        // The two sheets held together by a tube alone.
+        let (positions, faces) = two_sheets(0.25);
+        let f = (2 * (4 * N + 6)) as usize;
+        let y = TriMesh::new(positions, welded(&faces, f)).unwrap_or_else(|e| panic!("{e}"));
+        let topo = y.topology();
+        let side = (N + 1) * (N + 1);
+        let across = (0..topo.edges.len() as u32)
+            .find(|&e| {
+                let [u, v] = topo.edges[e as usize];
+                (u < side) != (v < side)
             })
-            .collect();
-        assert!(cut(&welded, &topo_w, &tube).is_none());
+            .unwrap_or_else(|| panic!("no tube"));
+        assert_eq!(tube_across(&y, &topo, across).map(|t| t.len()), Some(6));
+        assert!(cut(&y, &topo, &[across]).is_none());
     }
 }
