@@ -4,6 +4,11 @@
 //! al. (2012) fitted from descriptors and refined by ZoomOut (Melzi et al.
 //! 2019).
 //!
+//! 0. Handles ([`shortcuts`]): where Y has more handles than X (its
+//!    Euler characteristic says how many), the rings of at most 12 faces
+//!    around an edge that joins two sides of a narrow gap, and whose
+//!    removal does not split Y, are cut: a weld's tubes, whose shortcuts
+//!    would bend Y's whole basis. Y's vertices stay as they are.
 //! 1. Basis ([`spectral`]): the first `K` eigenfunctions of the cotangent
 //!    Laplacian of each shape, one per 64 vertices but at least 100 and at
 //!    most 200 (the default creatures get 100, the real SHREC'10 shapes
@@ -83,7 +88,8 @@
 //!    `C` then commutes better with the Laplacians (before and after the
 //!    rounds) and the reflected share halves.
 //!
-//! Options, off by default and measured in `docs/results.md`: the coupled
+//! Options, off by default and measured in `docs/results.md`: shortcuts
+//! read off the map instead of Y's handles (`shortcut_ratio`), the coupled
 //! two-way refinement of Ren et al. 2021 instead of the dense rounds
 //! ([`coupled`], `coupled_rounds`), a vertex-to-point recovery after them
 //! ([`precise`], `precise_rings`, alternated with the functional map
@@ -375,6 +381,17 @@ impl Matcher for FmMatcher {
     }
 
     fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+        if self.params.cut_handles {
+            let (topo_x, topo_y) = (null.topology()?, target.topology()?);
+            let tubes = shortcuts::handles(&topo_x, target.mesh(), &topo_y);
+            if let Some(cut) =
+                shortcuts::without(target.mesh(), &topo_y, &tubes).filter(|_| !tubes.is_empty())
+            {
+                let cut = Shape::new(format!("{} without handles", target.name()), cut);
+                let (out, _) = self.correspond_once(null, &cut)?;
+                return Ok(out.with_diagnostic("handles_cut", tubes.len() as f64));
+            }
+        }
         let (out, map) = self.correspond_once(null, target)?;
         let ratio = self.params.shortcut_ratio;
         if ratio == 0.0 {

@@ -89,6 +89,12 @@ pub struct FmParams {
     /// where some do, Y without their faces is matched again and the less
     /// distorted of the two maps kept (0: off).
     pub shortcut_ratio: f64,
+    /// Handles of Y that X does not have, found from Y's geometry alone
+    /// (rings of a few faces that do not split Y:
+    /// [`crate::shortcuts::handles`]), cut before Y is matched (default
+    /// on: a weld's tubes are shortcuts that bend Y's whole basis; on a
+    /// shape of X's genus nothing is cut).
+    pub cut_handles: bool,
     /// Most ZoomOut rounds on the whole meshes at the first and the last
     /// size after the subsample; the rounds stop when the map no longer
     /// changes (default 6: a permuted copy of the default biped settles in
@@ -218,6 +224,7 @@ impl Default for FmParams {
             select_margin: 0.04,
             mirrored_above: 0.9,
             shortcut_ratio: 0.0,
+            cut_handles: true,
             dense_rounds: 6,
             subsample_k_max: 120,
             dense_step: 20,

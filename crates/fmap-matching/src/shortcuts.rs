@@ -52,6 +52,109 @@ pub fn shortcut_edges(
         .collect()
 }
 
+/// The tubes of Y found from its own geometry, no map needed: rings of
+/// faces around a crossing edge ([`tube_across`]) whose removal does not
+/// split Y, that is handles, at most as many as Y has handles more than X
+/// (by the Euler characteristic). On a shape of X's genus nothing is
+/// found: every ring on a sphere splits it. Each tube is a list of faces.
+pub fn handles(x: &Topology, y: &TriMesh, topo_y: &Topology) -> Vec<Vec<u32>> {
+    let extra = genus(topo_y, y.faces().len()).saturating_sub(genus(x, x.face_edges.len()));
+    if extra == 0 {
+        return Vec::new();
+    }
+    let rings: Vec<Vec<u32>> = (0..topo_y.edges.len() as u32)
+        .into_par_iter()
+        .filter_map(|e| tube_across(y, topo_y, e))
+        .collect();
+    let mut removed = vec![false; y.faces().len()];
+    let pieces = face_pieces(topo_y, &removed);
+    let mut out = Vec::new();
+    for ring in rings {
+        if out.len() == extra || ring.iter().any(|&f| removed[f as usize]) {
+            continue;
+        }
+        for &f in &ring {
+            removed[f as usize] = true;
+        }
+        if face_pieces(topo_y, &removed) == pieces {
+            out.push(ring);
+        } else {
+            for &f in &ring {
+                removed[f as usize] = false;
+            }
+        }
+    }
+    out
+}
+
+/// The genus of a mesh summed over its pieces, from `chi = V - E + F`
+/// and `2 c - b - chi = 2 g` (`c` pieces, `b` boundary loops: the pieces
+/// of the graph of the edges with one face).
+fn genus(topo: &Topology, faces: usize) -> usize {
+    let n = topo.vertex_faces.rows();
+    let used = (0..n)
+        .filter(|&v| !topo.vertex_faces.row(v).is_empty())
+        .count();
+    let chi = used as i64 - topo.edges.len() as i64 + faces as i64;
+    let mut root: Vec<u32> = (0..n as u32).collect();
+    fn find(root: &mut [u32], mut v: u32) -> u32 {
+        while root[v as usize] != v {
+            root[v as usize] = root[root[v as usize] as usize];
+            v = root[v as usize];
+        }
+        v
+    }
+    let mut on_boundary = vec![false; n];
+    for (e, &[a, b]) in topo.edges.iter().enumerate() {
+        if topo.edge_faces.row(e).len() == 1 {
+            on_boundary[a as usize] = true;
+            on_boundary[b as usize] = true;
+            let (ra, rb) = (find(&mut root, a), find(&mut root, b));
+            root[ra as usize] = rb;
+        }
+    }
+    let loops = (0..n as u32)
+        .filter(|&v| on_boundary[v as usize] && find(&mut root, v) == v)
+        .count();
+    let twice = 2 * topo.n_components() as i64 - loops as i64 - chi;
+    (twice.max(0) / 2) as usize
+}
+
+/// Pieces of the faces not `removed`, joined across shared edges.
+fn face_pieces(topo: &Topology, removed: &[bool]) -> usize {
+    let mut seen = removed.to_vec();
+    let mut pieces = 0;
+    let mut stack = Vec::new();
+    for start in 0..seen.len() {
+        if seen[start] {
+            continue;
+        }
+        pieces += 1;
+        seen[start] = true;
+        stack.push(start);
+        while let Some(f) = stack.pop() {
+            for &g in &topo.face_edges[f] {
+                for &h in topo.edge_faces.row(g as usize) {
+                    if !seen[h as usize] {
+                        seen[h as usize] = true;
+                        stack.push(h as usize);
+                    }
+                }
+            }
+        }
+    }
+    pieces
+}
+
+/// Y without the faces of `tubes`, under the conditions of [`cut`].
+pub fn without(y: &TriMesh, topo_y: &Topology, tubes: &[Vec<u32>]) -> Option<TriMesh> {
+    let mut dropped = vec![false; y.faces().len()];
+    for &f in tubes.iter().flatten() {
+        dropped[f as usize] = true;
+    }
+    kept_faces(y, topo_y, &dropped)
+}
+
 /// Faces of one tube at most: a tube of the topology class has six, and a
 /// crossing edge whose spread passes this is not a tube's.
 const TUBE_FACES: usize = 12;
@@ -71,10 +174,16 @@ pub fn cut(y: &TriMesh, topo_y: &Topology, edges: &[u32]) -> Option<TriMesh> {
             dropped[f as usize] = true;
         }
     }
+    kept_faces(y, topo_y, &dropped)
+}
+
+/// Y without the `dropped` faces, if every vertex keeps a face and Y keeps
+/// its number of pieces.
+fn kept_faces(y: &TriMesh, topo_y: &Topology, dropped: &[bool]) -> Option<TriMesh> {
     let faces: Vec<[u32; 3]> = y
         .faces()
         .iter()
-        .zip(&dropped)
+        .zip(dropped)
         .filter(|(_, d)| !**d)
         .map(|(f, _)| *f)
         .collect();
@@ -325,6 +434,12 @@ mod tests {
         }
         // X under the identity has no shortcut.
         assert!(shortcut_edges(&x, &topo_x, &x, &topo_x, &identity, 4.0).is_empty());
+        // Without a map: Y has one handle more than X, the tube.
+        let tubes = handles(&topo_x, &y, &topo_y);
+        assert_eq!(tubes.len(), 1);
+        let cut_y = without(&y, &topo_y, &tubes).unwrap_or_else(|| panic!("not cut"));
+        assert_eq!(cut_y.faces(), expected.as_slice());
+        assert!(handles(&topo_x, &x, &topo_x).is_empty());
     }
 
     #[test]

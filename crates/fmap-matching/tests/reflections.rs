@@ -158,11 +158,17 @@ fn the_least_distorted_of_three_paths_is_chosen() {
             .unwrap();
         (score.d, corr)
     };
+    // The welds left in (`cut_handles` off): with them cut, every path
+    // finds the map, and there is nothing to choose.
     let (alone, _) = run(FmParams {
         select_paths: 1,
+        cut_handles: false,
         ..FmParams::default()
     });
-    let (chosen, corr) = run(FmParams::default());
+    let (chosen, corr) = run(FmParams {
+        cut_handles: false,
+        ..FmParams::default()
+    });
     let d = &corr.diagnostics;
     let path = diagnostic(d, "selection_path").unwrap();
     let distortion = |i: usize| diagnostic(d, &format!("distortion_{i}")).unwrap();
