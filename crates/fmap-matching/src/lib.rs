@@ -381,58 +381,23 @@ impl Matcher for FmMatcher {
     }
 
     fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
-        if self.params.cut_handles {
-            let (topo_x, topo_y) = (null.topology()?, target.topology()?);
-            let tubes = shortcuts::handles(&topo_x, target.mesh(), &topo_y);
-            if let Some(cut) =
-                shortcuts::without(target.mesh(), &topo_y, &tubes).filter(|_| !tubes.is_empty())
-            {
-                let cut = Shape::new(format!("{} without handles", target.name()), cut);
-                let (out, _) = self.correspond_once(null, &cut)?;
-                return Ok(out.with_diagnostic("handles_cut", tubes.len() as f64));
-            }
-        }
-        let (out, map) = self.correspond_once(null, target)?;
-        let ratio = self.params.shortcut_ratio;
-        if ratio == 0.0 {
+        if self.params.cut_handles
+            && let Some(out) = self.without_handles(null, target)?
+        {
             return Ok(out);
         }
-        let (topo_x, topo_y) = (null.topology()?, target.topology()?);
-        let edges =
-            shortcuts::shortcut_edges(null.mesh(), &topo_x, target.mesh(), &topo_y, &map, ratio);
-        let found = edges.len() as f64;
-        let Some(cut) = (!edges.is_empty())
-            .then(|| shortcuts::cut(target.mesh(), &topo_y, &edges))
-            .flatten()
-        else {
-            return Ok(out
-                .with_diagnostic("shortcut_edges", found)
-                .with_diagnostic("shortcuts_cut", 0.0));
-        };
-        let cut = Shape::new(format!("{} without shortcuts", target.name()), cut);
-        let (cut_out, cut_map) = self.correspond_once(null, &cut)?;
-        // Both maps judged on the shape without the shortcuts, where
-        // geodesics are those of the shape before the weld.
-        let y = self.prepared(&cut)?;
-        let probe = &y.sample[..self.params.distortion_points.min(y.sample.len())];
-        let images: Vec<Vec<u32>> = [&map, &cut_map]
-            .iter()
-            .map(|m| probe.iter().map(|&v| m[v as usize]).collect())
-            .collect();
-        let d = distortion::of_maps(null, &cut, probe, &images)?;
-        let kept = if d[1] < d[0] { cut_out } else { out };
-        Ok(kept
-            .with_diagnostic("shortcut_edges", found)
-            .with_diagnostic("shortcuts_cut", 1.0)
-            .with_diagnostic("shortcut_distortion_before", d[0])
-            .with_diagnostic("shortcut_distortion_after", d[1]))
+        let (out, map) = self.correspond_once(null, target)?;
+        if self.params.shortcut_ratio == 0.0 {
+            return Ok(out);
+        }
+        self.without_shortcuts(null, target, out, map)
     }
 }
 
 impl FmMatcher {
     /// fm's map of one pair, as a correspondence and as a vertex map (the
     /// vertices nearest its points).
-    fn correspond_once(
+    pub(crate) fn correspond_once(
         &self,
         null: &Shape,
         target: &Shape,

@@ -9,9 +9,10 @@
 //! without the faces of those edges has small holes where it had handles,
 //! which its basis hardly sees, and fm matches it again.
 
+use crate::FmMatcher;
 use mesh_core::geometry::{Vec3, dist};
 use mesh_core::mesh::mean_edge_length;
-use mesh_core::{Topology, TriMesh};
+use mesh_core::{Correspondence, MatchError, Shape, Topology, TriMesh};
 use rayon::prelude::*;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
@@ -153,6 +154,67 @@ pub fn without(y: &TriMesh, topo_y: &Topology, tubes: &[Vec<u32>]) -> Option<Tri
         dropped[f as usize] = true;
     }
     kept_faces(y, topo_y, &dropped)
+}
+
+impl FmMatcher {
+    /// fm's map of Y without its extra handles ([`handles`]), or `None`
+    /// where there are none to cut.
+    pub(crate) fn without_handles(
+        &self,
+        null: &Shape,
+        target: &Shape,
+    ) -> Result<Option<Correspondence>, MatchError> {
+        let (topo_x, topo_y) = (null.topology()?, target.topology()?);
+        let tubes = handles(&topo_x, target.mesh(), &topo_y);
+        let Some(cut) = without(target.mesh(), &topo_y, &tubes).filter(|_| !tubes.is_empty())
+        else {
+            return Ok(None);
+        };
+        let cut = Shape::new(format!("{} without handles", target.name()), cut);
+        let (out, _) = self.correspond_once(null, &cut)?;
+        Ok(Some(out.with_diagnostic("handles_cut", tubes.len() as f64)))
+    }
+
+    /// `out` (vertex map `map`), or fm's map of Y without the tubes that
+    /// `map` crosses ([`shortcut_edges`], [`cut`]) where that one is less
+    /// distorted.
+    pub(crate) fn without_shortcuts(
+        &self,
+        null: &Shape,
+        target: &Shape,
+        out: Correspondence,
+        map: Vec<u32>,
+    ) -> Result<Correspondence, MatchError> {
+        let ratio = self.params().shortcut_ratio;
+        let (topo_x, topo_y) = (null.topology()?, target.topology()?);
+        let edges = shortcut_edges(null.mesh(), &topo_x, target.mesh(), &topo_y, &map, ratio);
+        let found = edges.len() as f64;
+        let Some(cut_y) = (!edges.is_empty())
+            .then(|| cut(target.mesh(), &topo_y, &edges))
+            .flatten()
+        else {
+            return Ok(out
+                .with_diagnostic("shortcut_edges", found)
+                .with_diagnostic("shortcuts_cut", 0.0));
+        };
+        let cut_y = Shape::new(format!("{} without shortcuts", target.name()), cut_y);
+        let (cut_out, cut_map) = self.correspond_once(null, &cut_y)?;
+        // Both maps judged on the shape without the shortcuts, where
+        // geodesics are those of the shape before the weld.
+        let y = self.prepared(&cut_y)?;
+        let probe = &y.sample[..self.params().distortion_points.min(y.sample.len())];
+        let images: Vec<Vec<u32>> = [&map, &cut_map]
+            .iter()
+            .map(|m| probe.iter().map(|&v| m[v as usize]).collect())
+            .collect();
+        let d = crate::distortion::of_maps(null, &cut_y, probe, &images)?;
+        let kept = if d[1] < d[0] { cut_out } else { out };
+        Ok(kept
+            .with_diagnostic("shortcut_edges", found)
+            .with_diagnostic("shortcuts_cut", 1.0)
+            .with_diagnostic("shortcut_distortion_before", d[0])
+            .with_diagnostic("shortcut_distortion_after", d[1]))
+    }
 }
 
 /// Faces of one tube at most: a tube of the topology class has six, and a
