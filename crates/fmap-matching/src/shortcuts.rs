@@ -10,12 +10,12 @@
 //! which its basis hardly sees, and fm matches it again.
 
 use crate::FmMatcher;
-use mesh_core::geometry::{Vec3, dist};
+use geodesics::Dijkstra;
+use mesh_core::geometry::dist;
 use mesh_core::mesh::mean_edge_length;
 use mesh_core::{Correspondence, MatchError, Shape, Topology, TriMesh};
 use rayon::prelude::*;
-use std::cmp::Ordering;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::HashMap;
 
 /// The edges of Y (indices into `topo_y.edges`) that `map` (Y to X) sends
 /// across a shortcut: their ends' images lie within `2 l` of each other in
@@ -34,7 +34,7 @@ pub fn shortcut_edges(
     let scale = (x.area() / y.area().max(f64::MIN_POSITIVE)).sqrt();
     let (px, py) = (x.positions(), y.positions());
     let edge_x = mean_edge_length(px, &topo_x.edges);
-    let graph = EdgeGraph::new(px, topo_x);
+    let graph = Dijkstra::new(x, topo_x);
     topo_y
         .edges
         .par_iter()
@@ -56,10 +56,14 @@ pub fn shortcut_edges(
 /// The tubes of Y found from its own geometry, no map needed: rings of
 /// faces around a crossing edge ([`tube_across`]) whose removal does not
 /// split Y, that is handles, at most as many as Y has handles more than X
-/// (by the Euler characteristic). On a shape of X's genus nothing is
+/// ([`Topology::genus`], from the Euler characteristic; nothing where
+/// either is not an oriented manifold). On a shape of X's genus nothing is
 /// found: every ring on a sphere splits it. Each tube is a list of faces.
 pub fn handles(x: &Topology, y: &TriMesh, topo_y: &Topology) -> Vec<Vec<u32>> {
-    let extra = genus(topo_y, y.faces().len()).saturating_sub(genus(x, x.face_edges.len()));
+    let (Some(genus_x), Some(genus_y)) = (x.genus(), topo_y.genus()) else {
+        return Vec::new();
+    };
+    let extra = (genus_y - genus_x).max(0) as usize;
     if extra == 0 {
         return Vec::new();
     }
@@ -86,39 +90,6 @@ pub fn handles(x: &Topology, y: &TriMesh, topo_y: &Topology) -> Vec<Vec<u32>> {
         }
     }
     out
-}
-
-/// The genus of a mesh summed over its pieces, from `chi = V - E + F`
-/// and `2 c - b - chi = 2 g` (`c` pieces, `b` boundary loops: the pieces
-/// of the graph of the edges with one face).
-fn genus(topo: &Topology, faces: usize) -> usize {
-    let n = topo.vertex_faces.rows();
-    let used = (0..n)
-        .filter(|&v| !topo.vertex_faces.row(v).is_empty())
-        .count();
-    let chi = used as i64 - topo.edges.len() as i64 + faces as i64;
-    let mut root: Vec<u32> = (0..n as u32).collect();
-    fn find(root: &mut [u32], mut v: u32) -> u32 {
-        while root[v as usize] != v {
-            root[v as usize] = root[root[v as usize] as usize];
-            v = root[v as usize];
-        }
-        v
-    }
-    let mut on_boundary = vec![false; n];
-    for (e, &[a, b]) in topo.edges.iter().enumerate() {
-        if topo.edge_faces.row(e).len() == 1 {
-            on_boundary[a as usize] = true;
-            on_boundary[b as usize] = true;
-            let (ra, rb) = (find(&mut root, a), find(&mut root, b));
-            root[ra as usize] = rb;
-        }
-    }
-    let loops = (0..n as u32)
-        .filter(|&v| on_boundary[v as usize] && find(&mut root, v) == v)
-        .count();
-    let twice = 2 * topo.n_components() as i64 - loops as i64 - chi;
-    (twice.max(0) / 2) as usize
 }
 
 /// Pieces of the faces not `removed`, joined across shared edges.
@@ -166,8 +137,10 @@ impl FmMatcher {
     ) -> Result<Option<Correspondence>, MatchError> {
         let (topo_x, topo_y) = (null.topology()?, target.topology()?);
         let tubes = handles(&topo_x, target.mesh(), &topo_y);
-        let Some(cut) = without(target.mesh(), &topo_y, &tubes).filter(|_| !tubes.is_empty())
-        else {
+        if tubes.is_empty() {
+            return Ok(None);
+        }
+        let Some(cut) = without(target.mesh(), &topo_y, &tubes) else {
             return Ok(None);
         };
         let cut = Shape::new(format!("{} without handles", target.name()), cut);
@@ -332,94 +305,18 @@ pub fn tube_across(y: &TriMesh, topo_y: &Topology, e: u32) -> Option<Vec<u32>> {
     (rims[0] && rims[1]).then_some(tube)
 }
 
-/// X's edge graph, for searches that stop at a radius.
-struct EdgeGraph {
-    offsets: Vec<u32>,
-    neighbors: Vec<u32>,
-    lengths: Vec<f64>,
-}
-
-impl EdgeGraph {
-    fn new(p: &[Vec3], topo: &Topology) -> Self {
-        let nb = &topo.vertex_neighbors;
-        let lengths = (0..nb.rows())
-            .flat_map(|v| nb.row(v).iter().map(move |&w| dist(p[v], p[w as usize])))
-            .collect();
-        Self {
-            offsets: nb.offsets().to_vec(),
-            neighbors: nb.items().to_vec(),
-            lengths,
-        }
-    }
-
-    fn row(&self, v: u32) -> std::ops::Range<usize> {
-        self.offsets[v as usize] as usize..self.offsets[v as usize + 1] as usize
-    }
-
-    /// Whether `b` is within `radius` of `a` along the edges (Dijkstra from
-    /// `a`, stopped at the radius; `scratch` holds the distances met).
-    fn within(&self, a: u32, b: u32, radius: f64, scratch: &mut HashMap<u32, f64>) -> bool {
-        if self
-            .row(a)
-            .any(|i| self.neighbors[i] == b && self.lengths[i] <= radius)
-        {
-            return true;
-        }
-        scratch.clear();
-        scratch.insert(a, 0.0);
-        let mut heap = BinaryHeap::from([Front(0.0, a)]);
-        while let Some(Front(d, v)) = heap.pop() {
-            if v == b {
-                return true;
-            }
-            if d > scratch[&v] {
-                continue;
-            }
-            for i in self.row(v) {
-                let (w, nd) = (self.neighbors[i], d + self.lengths[i]);
-                if nd <= radius && scratch.get(&w).is_none_or(|&old| nd < old) {
-                    scratch.insert(w, nd);
-                    heap.push(Front(nd, w));
-                }
-            }
-        }
-        false
-    }
-}
-
-/// A vertex on the search's front, least distance first.
-struct Front(f64, u32);
-
-impl PartialEq for Front {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-
-impl Eq for Front {}
-
-impl PartialOrd for Front {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for Front {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mesh_core::geometry::Vec3;
     use mesh_core::shapes;
 
     const N: u32 = 8;
 
     /// Two unit squares of a grid, one above the other `gap` apart, the
-    /// vertices of the upper `(N + 1)^2` after the lower's, with faces of
-    /// the same orientation.
+    /// vertices of the upper `(N + 1)^2` after the lower's; the lower's
+    /// faces turn towards the upper, the upper's towards the lower (as the
+    /// two sides of a fold).
     fn two_sheets(gap: f64) -> (Vec<Vec3>, Vec<[u32; 3]>) {
         let mut positions = Vec::new();
         let mut faces = Vec::new();
@@ -434,8 +331,14 @@ mod tests {
             let at = |i: u32, j: u32| base + j * (N + 1) + i;
             for j in 0..N {
                 for i in 0..N {
-                    faces.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-                    faces.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+                    let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+                    if sheet == 0 {
+                        faces.push([a, b, c]);
+                        faces.push([a, c, d]);
+                    } else {
+                        faces.push([a, c, b]);
+                        faces.push([a, d, c]);
+                    }
                 }
             }
         }
@@ -447,8 +350,9 @@ mod tests {
     fn welded(faces: &[[u32; 3]], f: usize) -> Vec<[u32; 3]> {
         let side = (N + 1) * (N + 1);
         let twin = f + (2 * N * N) as usize;
-        let (a, b) = (faces[f], faces[twin]);
-        assert_eq!(b, a.map(|v| v + side));
+        let a = faces[f];
+        assert_eq!(faces[twin], [a[0], a[2], a[1]].map(|v| v + side));
+        let b = a.map(|v| v + side);
         let mut out: Vec<[u32; 3]> = faces
             .iter()
             .enumerate()
@@ -472,14 +376,15 @@ mod tests {
         let side = (N + 1) * (N + 1);
         for j in 0..N {
             let (a0, a1) = (j * (N + 1), (j + 1) * (N + 1));
-            faces.push([a0, a0 + side, a1 + side]);
-            faces.push([a0, a1 + side, a1]);
+            faces.push([a0, a1, a1 + side]);
+            faces.push([a0, a1 + side, a0 + side]);
         }
         let x = TriMesh::new(positions.clone(), faces.clone()).unwrap_or_else(|e| panic!("{e}"));
         // Y: a face near x = 1 and its twin replaced by a tube.
         let f = (2 * (4 * N + 6)) as usize;
         let y = TriMesh::new(positions, welded(&faces, f)).unwrap_or_else(|e| panic!("{e}"));
         let (topo_x, topo_y) = (x.topology(), y.topology());
+        assert_eq!((topo_x.genus(), topo_y.genus()), (Some(0), Some(1)));
         let identity: Vec<u32> = (0..y.n_vertices() as u32).collect();
         let found = shortcut_edges(&x, &topo_x, &y, &topo_y, &identity, 4.0);
         let across: Vec<[u32; 2]> = found.iter().map(|&e| topo_y.edges[e as usize]).collect();

@@ -7,7 +7,7 @@
 use crate::source::{Source, seeds};
 use mesh_core::{MeshError, Result, Topology, TriMesh, geometry};
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+use std::collections::{BinaryHeap, HashMap};
 
 /// A heap entry: tentative distance and vertex, smallest distance first.
 #[derive(Clone, Copy, PartialEq)]
@@ -103,6 +103,36 @@ impl Dijkstra {
         self.offsets.len() - 1
     }
 
+    /// Whether vertex `b` lies within `radius` of vertex `a` along the
+    /// edges: a search from `a` that never passes the radius, so its cost
+    /// is that of the ball, not of the mesh (`scratch` holds the distances
+    /// it meets, cleared first; reuse it across calls).
+    pub fn within(&self, a: u32, b: u32, radius: f64, scratch: &mut HashMap<u32, f64>) -> bool {
+        scratch.clear();
+        scratch.insert(a, 0.0);
+        let mut heap = BinaryHeap::from([Entry(0.0, a)]);
+        while let Some(Entry(d, v)) = heap.pop() {
+            if v == b {
+                return true;
+            }
+            if d > scratch[&v] {
+                continue;
+            }
+            let (s, e) = (
+                self.offsets[v as usize] as usize,
+                self.offsets[v as usize + 1] as usize,
+            );
+            for i in s..e {
+                let (w, nd) = (self.neighbors[i], d + self.lengths[i]);
+                if nd <= radius && scratch.get(&w).is_none_or(|&old| nd < old) {
+                    scratch.insert(w, nd);
+                    heap.push(Entry(nd, w));
+                }
+            }
+        }
+        false
+    }
+
     /// Edge-path distances from the nearest of `sources`, infinite where
     /// unreachable, stopping once every vertex of `targets` (all vertices if
     /// empty) is settled; the vertices not settled by then are set to
@@ -141,5 +171,31 @@ impl Dijkstra {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mesh_core::shapes;
+
+    #[test]
+    fn within_agrees_with_the_whole_search() {
+        let mesh = shapes::icosphere(2, 1.0);
+        let dijkstra = Dijkstra::new(&mesh, &mesh.topology());
+        let mut all = vec![0.0; mesh.n_vertices()];
+        dijkstra
+            .distances_until(&[Source::Vertex(0)], &mut all, &[])
+            .unwrap_or_else(|e| panic!("{e}"));
+        let mut scratch = HashMap::new();
+        for radius in [0.1, 0.5, 1.5] {
+            for (b, &d) in all.iter().enumerate() {
+                assert_eq!(
+                    dijkstra.within(0, b as u32, radius, &mut scratch),
+                    d <= radius,
+                    "vertex {b} at {d}, radius {radius}"
+                );
+            }
+        }
     }
 }
