@@ -299,3 +299,48 @@ fn synthetic_bends_are_nearly_isometric() {
         );
     }
 }
+
+/// The biped of the default dataset (version 2), whose welds bridge gaps
+/// narrower than its faces, so that rings of faces other than the tubes
+/// also pass through a handle.
+fn default_biped() -> NullShape {
+    let params = creatures::CreatureParams {
+        vertices: 3000,
+        seed: 2010,
+        ..creatures::CreatureParams::default()
+    };
+    let built = creatures::build(creatures::Creature::Biped, &params).unwrap();
+    NullShape::new("biped", built.null).unwrap()
+}
+
+#[test]
+fn every_weld_is_found_as_a_tube_and_cut_back_to_the_null() {
+    use mesh_core::handles::{extra_handles, without_tubes};
+    for null in [torus(), default_biped()] {
+        let topo_x = null.mesh.topology();
+        let null_faces = canonical(null.mesh.faces().to_vec());
+        let plan = Plan::new(&null, 1, 2010).unwrap();
+        for strength in 1..=5 {
+            let key = PairKey {
+                shape: 1,
+                class: Class::Topology,
+                strength,
+            };
+            let t = generate_one(&null, &key, &plan, None, 2010).unwrap();
+            let topo_y = t.mesh.topology();
+            let extra = topo_y.genus().unwrap() - topo_x.genus().unwrap();
+            let tubes = extra_handles(&topo_x, &t.mesh, &topo_y);
+            assert_eq!(tubes.len() as i64, extra, "{} {key:?}", null.name);
+            assert!(tubes.iter().all(|r| r.len() == 6), "{} {key:?}", null.name);
+            // The cut shape's faces are the null's: only the tubes went.
+            let cut = without_tubes(&t.mesh, &topo_y, &tubes).unwrap();
+            assert_eq!(cut.topology().genus(), topo_x.genus());
+            let kept = relabelled_faces(&cut, &t.labels);
+            assert!(
+                kept.iter().all(|f| null_faces.binary_search(f).is_ok()),
+                "{} {key:?}",
+                null.name
+            );
+        }
+    }
+}

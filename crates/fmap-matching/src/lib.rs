@@ -4,7 +4,7 @@
 //! al. (2012) fitted from descriptors and refined by ZoomOut (Melzi et al.
 //! 2019).
 //!
-//! 0. Handles ([`shortcuts`]): where Y has more handles than X (its
+//! 0. Handles ([`mesh_core::handles`]): where Y has more handles than X (its
 //!    Euler characteristic says how many), the rings of at most 12 faces
 //!    around an edge that joins two sides of a narrow gap, and whose
 //!    removal does not split Y, are cut: a weld's tubes, whose shortcuts

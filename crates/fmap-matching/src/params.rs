@@ -91,7 +91,7 @@ pub struct FmParams {
     pub shortcut_ratio: f64,
     /// Handles of Y that X does not have, found from Y's geometry alone
     /// (rings of a few faces that do not split Y:
-    /// [`crate::shortcuts::handles`]), cut before Y is matched (default
+    /// [`mesh_core::handles::extra_handles`]), cut before Y is matched (default
     /// on: a weld's tubes are shortcuts that bend Y's whole basis; on a
     /// shape of X's genus nothing is cut).
     pub cut_handles: bool,

@@ -31,6 +31,7 @@
 
 pub mod error;
 pub mod geometry;
+pub mod handles;
 pub mod ids;
 pub mod io;
 pub mod knn;

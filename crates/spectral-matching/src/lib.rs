@@ -42,6 +42,11 @@
 //!    transform estimated once more from that whole map and every vertex
 //!    assigned again: a dense map.
 //!
+//! With [`SmParams::cut_handles`] (off by default: not the paper's), a
+//! target with more handles than its null is first cut down to the null's
+//! genus ([`mesh_core::handles`]) and matched as steps 1-4 say; its
+//! vertices stay as they are.
+//!
 //! Cost: the eigenvectors (shift-invert Lanczos, cached per shape), `O(k^2 B)`
 //! for the densities, at most `5! 2^5 S log S` for the Chamfer search on `S`
 //! points, `O(I N' m log M')` for `I` EM iterations of `N'` observations with
@@ -59,6 +64,7 @@ pub mod params;
 pub use params::{EdgeDistance, Scaling, SmParams};
 
 use mesh_core::Eigenbasis;
+use mesh_core::handles::without_extra_handles;
 use mesh_core::knn::NearestNeighbors;
 use mesh_core::sampling::{Euclidean, farthest_point_sampling};
 use mesh_core::spectral::laplacian::{gaussian_edge_weights, graph_operator};
@@ -246,6 +252,20 @@ impl Matcher for SpectralMatcher {
     }
 
     fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+        if self.params.cut_handles
+            && let Some(cut) = without_extra_handles(null, target)?
+        {
+            let (cut_y, tubes) = &*cut;
+            let out = self.correspond_once(null, cut_y)?;
+            return Ok(out.with_diagnostic("handles_cut", *tubes as f64));
+        }
+        self.correspond_once(null, target)
+    }
+}
+
+impl SpectralMatcher {
+    /// Steps 1-4 on the pair as given.
+    fn correspond_once(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
         let p = &self.params;
         let k = p.k;
         let x = self.embedding(null)?;

@@ -93,6 +93,11 @@ pub struct SmParams {
     /// reconstruction's david pairs, docs/results.md; SM before the
     /// screening is `screening = false, finalists = 4`).
     pub finalists: usize,
+    /// Handles of Y that X does not have (a weld's tubes: rings of a few
+    /// faces that do not split Y, [`mesh_core::handles::extra_handles`])
+    /// cut before Y's graph is built (default off: not a step of the
+    /// paper's method; what it does is in docs/results.md).
+    pub cut_handles: bool,
 }
 
 impl Default for SmParams {
@@ -114,6 +119,7 @@ impl Default for SmParams {
             screening_k: 11,
             screening_points: crate::SAMPLE_POINTS,
             finalists: 2,
+            cut_handles: false,
         }
     }
 }

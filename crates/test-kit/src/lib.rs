@@ -10,11 +10,14 @@
 //! - [`contract`]: what every [`mesh_core::Matcher`] is held to: bad shapes
 //!   give typed errors, a renumbered copy of a creature comes back, the real
 //!   isometry pairs are scored (each method's tests set their own bounds);
+//! - [`welds`]: two sheets folded together and welded by a tube, the
+//!   smallest shape with a handle that the topology class would make;
 //! - [`mod@bench`]: the method benches' harness, timing the preparation of a
 //!   null and the match of one pair at about 25k vertices.
 
 pub mod bench;
 pub mod contract;
+pub mod welds;
 
 use std::io::Write;
 use std::path::PathBuf;
