@@ -12,6 +12,7 @@
 use crate::geometry::dist;
 use crate::{CacheKey, MatchError, Shape, Topology, TriMesh};
 use rayon::prelude::*;
+use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
 /// Faces of one tube at most: a tube of the topology class has six, and a
@@ -40,6 +41,7 @@ pub fn extra_handles(x: &Topology, y: &TriMesh, topo_y: &Topology) -> Vec<Vec<u3
         .into_par_iter()
         .filter_map(|e| tube_across(y, topo_y, e))
         .collect();
+    rings.extend(tubes_between_rims(y, topo_y));
     // Smallest first: where a weld bridges a gap narrower than its faces,
     // a ring of part of the tube and the faces beside one rim also passes
     // through the handle, and taken first it would leave the tube's other
@@ -64,6 +66,86 @@ pub fn extra_handles(x: &Topology, y: &TriMesh, topo_y: &Topology) -> Vec<Vec<u3
         }
     }
     out
+}
+
+/// Tubes of six faces between two triangles of edges that bound no face
+/// (the rims a weld leaves where it took a face away on either side),
+/// each face's corners on both rims and each rim edge in one face: the
+/// weld's tube whatever the width of the gap it bridges, where
+/// [`tube_across`] tells the sides apart only across a gap wider than the
+/// faces beside it.
+pub fn tubes_between_rims(y: &TriMesh, topo_y: &Topology) -> Vec<Vec<u32>> {
+    let sorted = |mut t: [u32; 3]| {
+        t.sort_unstable();
+        t
+    };
+    let faces: HashSet<[u32; 3]> = y.faces().iter().map(|&f| sorted(f)).collect();
+    // Triangles of edges without a face: each edge's ends' common
+    // neighbours beyond both.
+    let mut rims: Vec<[u32; 3]> = Vec::new();
+    for &[a, b] in &topo_y.edges {
+        let (na, nb) = (
+            topo_y.vertex_neighbors.row(a as usize),
+            topo_y.vertex_neighbors.row(b as usize),
+        );
+        for &c in na.iter().filter(|&&c| c > b) {
+            if nb.binary_search(&c).is_ok() && !faces.contains(&[a, b, c]) {
+                rims.push([a, b, c]);
+            }
+        }
+    }
+    if rims.len() < 2 {
+        return Vec::new();
+    }
+    let mut rims_of: HashMap<u32, Vec<usize>> = HashMap::new();
+    for (r, rim) in rims.iter().enumerate() {
+        for &v in rim {
+            rims_of.entry(v).or_default().push(r);
+        }
+    }
+    let mut between: HashMap<(usize, usize), Vec<u32>> = HashMap::new();
+    for (f, face) in y.faces().iter().enumerate() {
+        let mut near: Vec<usize> = face
+            .iter()
+            .filter_map(|v| rims_of.get(v))
+            .flatten()
+            .copied()
+            .collect();
+        near.sort_unstable();
+        near.dedup();
+        for (i, &r) in near.iter().enumerate() {
+            for &q in &near[i + 1..] {
+                let (on_r, on_q) = (|v: &u32| rims[r].contains(v), |v: &u32| rims[q].contains(v));
+                if rims[r].iter().all(|v| !on_q(v))
+                    && face.iter().all(|v| on_r(v) || on_q(v))
+                    && face.iter().any(on_r)
+                    && face.iter().any(on_q)
+                {
+                    between.entry((r, q)).or_default().push(f as u32);
+                }
+            }
+        }
+    }
+    let mut tubes: Vec<((usize, usize), Vec<u32>)> = between
+        .into_iter()
+        .filter(|((r, q), tube)| {
+            let edges_of = |t: [u32; 3]| [[t[0], t[1]], [t[1], t[2]], [t[0], t[2]]];
+            tube.len() == 6
+                && edges_of(rims[*r])
+                    .iter()
+                    .chain(&edges_of(rims[*q]))
+                    .all(|e| {
+                        let in_faces = tube.iter().filter(|&&f| {
+                            let face = y.faces()[f as usize];
+                            face.contains(&e[0]) && face.contains(&e[1])
+                        });
+                        in_faces.count() == 1
+                    })
+        })
+        .collect();
+    // The hash map's order is not the same from run to run.
+    tubes.sort_unstable();
+    tubes.into_iter().map(|(_, tube)| tube).collect()
 }
 
 /// Y without the faces of `tubes`, under the conditions of
@@ -259,6 +341,39 @@ mod tests {
         assert_eq!(cut.topology().genus(), Some(0));
         // X has X's genus: nothing to cut.
         assert!(extra_handles(&topo_x, &x, &topo_x).is_empty());
+    }
+
+    #[test]
+    fn a_weld_across_a_gap_narrower_than_its_faces_is_found_by_its_rims() {
+        // A fiftieth of the sheet apart, the faces an eighth wide: no
+        // vertex of a rim is clearly nearer one end of a strut.
+        let (positions, faces) = welds::fold(0.02);
+        let x = mesh((positions.clone(), faces.clone()));
+        let welded = welds::weld(&faces, welds::FAR_FACE);
+        let y = mesh((positions, welded.clone()));
+        let (topo_x, topo_y) = (x.topology(), y.topology());
+        // The tube's struts: the edges between the welded face's corners
+        // and their twins above.
+        let rim = faces[welds::FAR_FACE];
+        let struts = (0..topo_y.edges.len() as u32).filter(|&e| {
+            let [u, v] = topo_y.edges[e as usize];
+            v >= welds::SHEET_VERTICES
+                && rim.contains(&u)
+                && rim.contains(&(v - welds::SHEET_VERTICES))
+        });
+        assert_eq!(struts.clone().count(), 6);
+        assert!(
+            struts
+                .clone()
+                .all(|e| tube_across(&y, &topo_y, e).is_none())
+        );
+        let mut tube = tubes_between_rims(&y, &topo_y);
+        assert_eq!(tube.len(), 1);
+        tube[0].sort_unstable();
+        let last: Vec<u32> = (welded.len() as u32 - 6..welded.len() as u32).collect();
+        assert_eq!(tube[0], last);
+        assert_eq!(extra_handles(&topo_x, &y, &topo_y).len(), 1);
+        assert!(tubes_between_rims(&x, &topo_x).is_empty());
     }
 
     #[test]
