@@ -304,6 +304,28 @@ mod tests {
     }
 
     #[test]
+    fn every_method_of_the_example_file_builds() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../methods/examples.toml");
+        let catalog = Catalog::new(Some(&path), None, PathBuf::from("/cache")).unwrap();
+        let names = catalog.select(false, &[]).unwrap();
+        for name in ["pyfm", "fm-k80", "sm1-handles", "sm2-handles"] {
+            assert!(names.iter().any(|n| n == name), "{name} missing: {names:?}");
+        }
+        // The variants in full; an external program is made by its setup
+        // script, which a test does not run.
+        let file = catalog.file.as_ref().unwrap();
+        for name in &names {
+            if let Some(FileMethod::External(_)) = file.get(name) {
+                continue;
+            }
+            let m = catalog
+                .method(name)
+                .unwrap_or_else(|e| panic!("{name}: {e:#}"));
+            assert_eq!(&m.name, name);
+        }
+    }
+
+    #[test]
     fn variants_take_validated_parameters() {
         let text = "[[method]]\nname = \"fm-k80\"\nbuiltin = \"fm\"\nparams = { k_max = 80 }\n";
         let m = build(text, "fm-k80").unwrap();
