@@ -5,10 +5,11 @@
 //! 2019).
 //!
 //! 0. Handles ([`mesh_core::handles`]): where Y has more handles than X (its
-//!    Euler characteristic says how many), the rings of at most 12 faces
-//!    around an edge that joins two sides of a narrow gap, and whose
-//!    removal does not split Y, are cut: a weld's tubes, whose shortcuts
-//!    would bend Y's whole basis. Y's vertices stay as they are.
+//!    Euler characteristic says how many), rings of at most 12 faces around
+//!    an edge that joins two sides of a narrow gap, or six faces between
+//!    two triangles of edges that bound no face, are cut, the smallest
+//!    first, where their removal does not split Y: a weld's tubes, whose
+//!    shortcuts would bend Y's whole basis. Y's vertices stay as they are.
 //! 1. Basis ([`spectral`]): the first `K` eigenfunctions of the cotangent
 //!    Laplacian of each shape, one per 64 vertices but at least 100 and at
 //!    most 200 (the default creatures get 100, the real SHREC'10 shapes

@@ -12,7 +12,7 @@
 use crate::FmMatcher;
 use geodesics::Dijkstra;
 use mesh_core::geometry::dist;
-use mesh_core::handles::{tube_across, without_extra_handles, without_faces};
+use mesh_core::handles::{matched_without_extra_handles, tube_across, without_faces};
 use mesh_core::mesh::mean_edge_length;
 use mesh_core::{Correspondence, MatchError, Shape, Topology, TriMesh};
 use rayon::prelude::*;
@@ -56,19 +56,16 @@ pub fn shortcut_edges(
 
 impl FmMatcher {
     /// fm's map of Y without its extra handles
-    /// ([`mesh_core::handles::without_extra_handles`]), or `None` where
-    /// there are none to cut.
+    /// ([`mesh_core::handles::matched_without_extra_handles`]), or `None`
+    /// where there are none to cut.
     pub(crate) fn without_handles(
         &self,
         null: &Shape,
         target: &Shape,
     ) -> Result<Option<Correspondence>, MatchError> {
-        let Some(cut) = without_extra_handles(null, target)? else {
-            return Ok(None);
-        };
-        let (cut_y, tubes) = &*cut;
-        let (out, _) = self.correspond_once(null, cut_y)?;
-        Ok(Some(out.with_diagnostic("handles_cut", *tubes as f64)))
+        matched_without_extra_handles(null, target, |cut_y| {
+            Ok(self.correspond_once(null, cut_y)?.0)
+        })
     }
 
     /// `out` (vertex map `map`), or fm's map of Y without the tubes that
@@ -151,10 +148,7 @@ mod tests {
         assert!(!found.is_empty());
         for &e in &found {
             let [u, v] = topo_y.edges[e as usize];
-            assert!(
-                (u < welds::SHEET_VERTICES) != (v < welds::SHEET_VERTICES),
-                "{u} {v}"
-            );
+            assert!(welds::joins_the_sheets([u, v]), "{u} {v}");
             // Y cut from any one edge found is X without the two faces the
             // tube replaced.
             let cut_y = cut(&y, &topo_y, &[e]).unwrap_or_else(|| panic!("not cut"));
@@ -181,10 +175,7 @@ mod tests {
         let y = mesh(positions, welds::weld(&faces, welds::FAR_FACE));
         let topo = y.topology();
         let across = (0..topo.edges.len() as u32)
-            .find(|&e| {
-                let [u, v] = topo.edges[e as usize];
-                (u < welds::SHEET_VERTICES) != (v < welds::SHEET_VERTICES)
-            })
+            .find(|&e| welds::joins_the_sheets(topo.edges[e as usize]))
             .unwrap_or_else(|| panic!("no tube"));
         assert!(cut(&y, &topo, &[across]).is_none());
     }

@@ -10,9 +10,9 @@
 //! shape.
 
 use crate::geometry::dist;
-use crate::{CacheKey, MatchError, Shape, Topology, TriMesh};
+use crate::{CacheKey, Correspondence, MatchError, Shape, Topology, TriMesh};
 use rayon::prelude::*;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::sync::Arc;
 
 /// Faces of one tube at most: a tube of the topology class has six, and a
@@ -75,21 +75,20 @@ pub fn extra_handles(x: &Topology, y: &TriMesh, topo_y: &Topology) -> Vec<Vec<u3
 /// [`tube_across`] tells the sides apart only across a gap wider than the
 /// faces beside it.
 pub fn tubes_between_rims(y: &TriMesh, topo_y: &Topology) -> Vec<Vec<u32>> {
-    let sorted = |mut t: [u32; 3]| {
-        t.sort_unstable();
-        t
-    };
-    let faces: HashSet<[u32; 3]> = y.faces().iter().map(|&f| sorted(f)).collect();
     // Triangles of edges without a face: each edge's ends' common
-    // neighbours beyond both.
+    // neighbours beyond both that no face of the edge has as a corner.
     let mut rims: Vec<[u32; 3]> = Vec::new();
-    for &[a, b] in &topo_y.edges {
+    for (e, &[a, b]) in topo_y.edges.iter().enumerate() {
         let (na, nb) = (
             topo_y.vertex_neighbors.row(a as usize),
             topo_y.vertex_neighbors.row(b as usize),
         );
+        let faces_of_ab = topo_y.edge_faces.row(e);
         for &c in na.iter().filter(|&&c| c > b) {
-            if nb.binary_search(&c).is_ok() && !faces.contains(&[a, b, c]) {
+            let a_face = faces_of_ab
+                .iter()
+                .any(|&f| y.faces()[f as usize].contains(&c));
+            if nb.binary_search(&c).is_ok() && !a_face {
                 rims.push([a, b, c]);
             }
         }
@@ -206,6 +205,22 @@ pub fn without_extra_handles(
         }))
     })?;
     Ok(cut.as_ref().clone())
+}
+
+/// `correspond` (a method's steps) run on the target without its extra
+/// handles ([`without_extra_handles`]), with how many were cut as the
+/// diagnostic `handles_cut`; `None` where there is nothing to cut.
+pub fn matched_without_extra_handles(
+    null: &Shape,
+    target: &Shape,
+    correspond: impl FnOnce(&Shape) -> Result<Correspondence, MatchError>,
+) -> Result<Option<Correspondence>, MatchError> {
+    let Some(cut) = without_extra_handles(null, target)? else {
+        return Ok(None);
+    };
+    let (cut_y, tubes) = &*cut;
+    let out = correspond(cut_y)?;
+    Ok(Some(out.with_diagnostic("handles_cut", *tubes as f64)))
 }
 
 /// The cache key of a target cut down to its null's genus.
@@ -416,10 +431,7 @@ mod tests {
         let y = mesh((positions, welds::weld(&faces, welds::FAR_FACE)));
         let topo = y.topology();
         let across = (0..topo.edges.len() as u32)
-            .find(|&e| {
-                let [u, v] = topo.edges[e as usize];
-                (u < welds::SHEET_VERTICES) != (v < welds::SHEET_VERTICES)
-            })
+            .find(|&e| welds::joins_the_sheets(topo.edges[e as usize]))
             .unwrap_or_else(|| panic!("no tube"));
         let tube = tube_across(&y, &topo, across).unwrap_or_else(|| panic!("no tube"));
         assert_eq!(tube.len(), 6);

@@ -64,7 +64,7 @@ pub mod params;
 pub use params::{EdgeDistance, Scaling, SmParams};
 
 use mesh_core::Eigenbasis;
-use mesh_core::handles::without_extra_handles;
+use mesh_core::handles::matched_without_extra_handles;
 use mesh_core::knn::NearestNeighbors;
 use mesh_core::sampling::{Euclidean, farthest_point_sampling};
 use mesh_core::spectral::laplacian::{gaussian_edge_weights, graph_operator};
@@ -253,11 +253,11 @@ impl Matcher for SpectralMatcher {
 
     fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
         if self.params.cut_handles
-            && let Some(cut) = without_extra_handles(null, target)?
+            && let Some(out) = matched_without_extra_handles(null, target, |cut_y| {
+                self.correspond_once(null, cut_y)
+            })?
         {
-            let (cut_y, tubes) = &*cut;
-            let out = self.correspond_once(null, cut_y)?;
-            return Ok(out.with_diagnostic("handles_cut", *tubes as f64));
+            return Ok(out);
         }
         self.correspond_once(null, target)
     }

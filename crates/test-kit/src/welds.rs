@@ -17,6 +17,11 @@ pub const SHEET_VERTICES: u32 = (N + 1) * (N + 1);
 /// border: the one [`weld`] replaces in the examples.
 pub const FAR_FACE: usize = (2 * (4 * N + 6)) as usize;
 
+/// Whether an edge of these shapes joins the lower sheet to the upper.
+pub fn joins_the_sheets([u, v]: [u32; 2]) -> bool {
+    (u < SHEET_VERTICES) != (v < SHEET_VERTICES)
+}
+
 /// Two unit squares of an `N x N` grid, one above the other `gap` apart;
 /// the lower's faces turn towards the upper, the upper's towards the lower
 /// (as the two sides of a fold).
