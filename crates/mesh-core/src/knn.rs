@@ -25,7 +25,8 @@ use std::fmt;
 use std::num::NonZero;
 use std::sync::Arc;
 
-/// Above this many dimensions [`NearestNeighbors`] searches by brute force.
+/// Above this many dimensions [`NearestNeighbors`] bounds its search by a
+/// tree over the first this many coordinates.
 pub const KD_TREE_MAX_DIM: usize = 16;
 
 /// Points per kiddo leaf (kiddo's default).

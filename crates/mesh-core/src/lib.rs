@@ -29,6 +29,7 @@
 //! Library code never prints and never panics on bad input: it returns
 //! [`MeshError`] (or [`MatchError`]) values that the runner turns into messages.
 
+pub mod descent;
 pub mod error;
 pub mod geometry;
 pub mod handles;

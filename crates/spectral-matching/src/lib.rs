@@ -61,12 +61,13 @@ pub mod align;
 pub mod chamfer;
 pub mod em;
 pub mod params;
+mod refine;
 
 pub use params::{EdgeDistance, Scaling, SmParams};
+pub use refine::{Refined, Refinement};
 
 use mesh_core::Eigenbasis;
 use mesh_core::handles::matched_without_extra_handles;
-use mesh_core::knn::NearestNeighbors;
 use mesh_core::sampling::{Euclidean, farthest_point_sampling};
 use mesh_core::spectral::laplacian::{gaussian_edge_weights, graph_operator};
 use mesh_core::spectral::spectrum::{SpectrumParams, eigenbasis};
@@ -342,203 +343,17 @@ impl SpectralMatcher {
                 what: "alignment of the embeddings",
             });
         };
-        let Refined { r, residual } = if compare_k < p.refine_k {
-            refinement.continue_past(refined.r, compare_k)
+        let refined = if compare_k < p.refine_k {
+            refinement.continue_past(refined, compare_k)
         } else {
             refined
         };
-        let map = refinement.assign(&r);
+        let map = refinement.assign(&refined);
         Ok(Correspondence::dense(&map)
             .with_diagnostic("alignment_cost", a.cost)
-            .with_diagnostic("residual", residual)
+            .with_diagnostic("residual", refined.residual)
             .with_diagnostic("em_iterations", reg.iterations as f64)
             .with_diagnostic("sigma2", reg.sigma2)
             .with_diagnostic("log_likelihood", reg.log_likelihood))
-    }
-}
-
-/// The refinement in more dimensions (step 4), prepared once per pair: for
-/// each dimension from `k` to `refine_k` (by `refine_step`), X's whole
-/// embedding with its kd-tree, and the embeddings of both subsamples.
-pub struct Refinement {
-    stages: Vec<Stage>,
-    /// Y's whole embedding in the last dimension.
-    target: Vec<f64>,
-    rounds: usize,
-    /// The vertices of X's subsample.
-    x_ids: Vec<u32>,
-    /// Where [`Refinement::screen`] stops.
-    screening: Cut,
-}
-
-/// Where a screening refinement stops: its last dimension and its number of
-/// query points.
-#[derive(Clone, Copy, Debug)]
-struct Cut {
-    dim: usize,
-    points: usize,
-}
-
-/// A refined registration.
-#[derive(Clone, Debug)]
-pub struct Refined {
-    /// The transform in the last dimension (row-major).
-    pub r: Vec<f64>,
-    /// The symmetric mean squared nearest distance between the subsamples.
-    pub residual: f64,
-}
-
-struct Stage {
-    dim: usize,
-    x: Vec<f64>,
-    tree: NearestNeighbors,
-    x_sub: Vec<f64>,
-    y_sub: Vec<f64>,
-    /// Over `x_sub`, when the parameters ask for screening up to this
-    /// stage's dimension.
-    sub_tree: Option<NearestNeighbors>,
-}
-
-impl Stage {
-    /// The first `points` rows of Y's subsample (all of them if fewer).
-    fn y_queries(&self, points: usize) -> &[f64] {
-        let rows = (self.y_sub.len() / self.dim).min(points);
-        &self.y_sub[..rows * self.dim]
-    }
-}
-
-impl Refinement {
-    /// The stages of `sm`'s refinement from `null` to `target`, on the
-    /// subsamples `ix` of X and `iy` of Y.
-    pub fn new(
-        sm: &SpectralMatcher,
-        null: &Shape,
-        target: &Shape,
-        ix: &[u32],
-        iy: &[u32],
-    ) -> Result<Self, MatchError> {
-        let p = &sm.params;
-        let mut dims = vec![p.k];
-        while dims[dims.len() - 1] < p.refine_k {
-            dims.push((dims[dims.len() - 1] + p.refine_step).min(p.refine_k));
-        }
-        let mut stages = Vec::with_capacity(dims.len());
-        let mut target_last = Vec::new();
-        for &dim in &dims {
-            let x = sm.embedding_with(null, dim)?;
-            let y = sm.embedding_with(target, dim)?;
-            let x_sub = rows_of(&x, dim, ix);
-            stages.push(Stage {
-                dim,
-                tree: NearestNeighbors::new(&x, dim),
-                sub_tree: (p.screening && dim <= p.screening_k)
-                    .then(|| NearestNeighbors::new(&x_sub, dim)),
-                x_sub,
-                y_sub: rows_of(&y, dim, iy),
-                x,
-            });
-            target_last = y;
-        }
-        Ok(Self {
-            stages,
-            target: target_last,
-            rounds: p.refine_rounds,
-            x_ids: ix.to_vec(),
-            screening: Cut {
-                dim: p.screening_k,
-                points: p.screening_points,
-            },
-        })
-    }
-
-    /// Starting from the orthogonal transform `r` in `k` dimensions, each
-    /// point of Y's subsample goes to its nearest vertex of X; with that map
-    /// the transform between the next, larger embeddings is a Procrustes
-    /// problem (which also orders and signs the new eigenvectors), and so on
-    /// up to `refine_k`. Returns the last transform and its residual (the
-    /// symmetric mean squared nearest distance between the subsamples).
-    pub fn run(&self, r: Vec<f64>) -> Refined {
-        self.refine(r, 0, usize::MAX, false)
-    }
-
-    /// [`Refinement::run`] through the stages up to dimension `dim` only.
-    pub fn run_to(&self, r: Vec<f64>, dim: usize) -> Refined {
-        self.refine(r, 0, dim, false)
-    }
-
-    /// [`Refinement::run`] on from the last stage of at most `dim`
-    /// dimensions, where `r` (that stage's transform) was found.
-    pub fn continue_past(&self, r: Vec<f64>, dim: usize) -> Refined {
-        let from = self.stages.iter().rposition(|s| s.dim <= dim).unwrap_or(0);
-        self.refine(r, from, usize::MAX, false)
-    }
-
-    /// [`Refinement::run`] cut short to screen a trial registration: the
-    /// first `screening_points` of Y's subsample searched among X's
-    /// subsample instead of all its vertices, up to dimension
-    /// `screening_k` (against all of X unless the parameters ask for
-    /// screening, which builds the subsample's trees).
-    pub fn screen(&self, r: Vec<f64>) -> Refined {
-        self.refine(r, 0, self.screening.dim, true)
-    }
-
-    /// The refinement from stage `first` (whose transform `r` is) through
-    /// the stages up to dimension `last_dim`; when `screening`, from the
-    /// first `screening_points` of Y's subsample against X's subsample.
-    fn refine(&self, mut r: Vec<f64>, first: usize, last_dim: usize, screening: bool) -> Refined {
-        let points = if screening {
-            self.screening.points
-        } else {
-            usize::MAX
-        };
-        let nearest_of = |stage: &Stage, r: &[f64]| -> Vec<(u32, f64)> {
-            let moved = em::transform(r, stage.dim, stage.y_queries(points));
-            let Some(sub_tree) = stage.sub_tree.as_ref().filter(|_| screening) else {
-                return stage.tree.nearest_batch(&moved);
-            };
-            let mut found = sub_tree.nearest_batch(&moved);
-            for f in &mut found {
-                f.0 = self.x_ids[f.0 as usize];
-            }
-            found
-        };
-        let mut nearest = nearest_of(&self.stages[first], &r);
-        let mut last = &self.stages[first];
-        for stage in self.stages[first + 1..]
-            .iter()
-            .take_while(|s| s.dim <= last_dim)
-        {
-            last = stage;
-            for _ in 0..self.rounds {
-                let map: Vec<u32> = nearest.iter().map(|&(i, _)| i).collect();
-                r = em::procrustes(&stage.x, stage.y_queries(points), stage.dim, &map);
-                nearest = nearest_of(stage, &r);
-            }
-        }
-        let mean =
-            |d: &[(u32, f64)]| d.iter().map(|&(_, d2)| d2).sum::<f64>() / d.len().max(1) as f64;
-        let moved = em::transform(&r, last.dim, last.y_queries(points));
-        let back = NearestNeighbors::new(&moved, last.dim).nearest_batch(&last.x_sub);
-        Refined {
-            residual: mean(&nearest) + mean(&back),
-            r,
-        }
-    }
-
-    /// Every vertex of Y to the nearest vertex of X under the last
-    /// dimension's transform `r`, then the transform estimated again from
-    /// that whole map and every vertex assigned again (the subsamples'
-    /// pairs are near, not exact, where the two samplings differ).
-    pub fn assign(&self, r: &[f64]) -> Vec<u32> {
-        let last = &self.stages[self.stages.len() - 1];
-        let nearest = |r: &[f64]| -> Vec<u32> {
-            last.tree
-                .nearest_batch(&em::transform(r, last.dim, &self.target))
-                .into_iter()
-                .map(|(i, _)| i)
-                .collect()
-        };
-        let map = nearest(r);
-        nearest(&em::procrustes(&last.x, &self.target, last.dim, &map))
     }
 }

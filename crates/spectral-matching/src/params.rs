@@ -100,6 +100,13 @@ pub struct SmParams {
     /// chose as well on the default dataset (docs/results.md, "SM refined
     /// in 48 dimensions").
     pub compare_k: Option<usize>,
+    /// The refinement's and the assignment's nearest vertices of X found,
+    /// past the first stage, by a best-first search of this breadth over
+    /// X's mesh from the previous answers ([`mesh_core::descent`]) instead
+    /// of by kd-tree (default `None`: the kd-tree). The kd-tree's cost
+    /// grows with the dimension and X's size; the search's does not
+    /// (docs/performance.md).
+    pub descent: Option<usize>,
     /// Handles of Y that X does not have (a weld's tubes: rings of a few
     /// faces that do not split Y, [`mesh_core::handles::extra_handles`])
     /// cut before Y's graph is built (default off: not a step of the
@@ -127,6 +134,7 @@ impl Default for SmParams {
             screening_points: crate::SAMPLE_POINTS,
             finalists: 2,
             compare_k: None,
+            descent: None,
             cut_handles: false,
         }
     }
@@ -174,6 +182,9 @@ impl SmParams {
                 self.k..=self.refine_k,
                 "k..=refine_k",
             )?;
+        }
+        if let Some(breadth) = self.descent {
+            MatchError::check_range("descent", breadth, 1..=1024)?;
         }
         MatchError::check_range("finalists", self.finalists, 1..=crate::CANDIDATES)
     }
