@@ -39,7 +39,9 @@
 //!    the vertices of X nearest to its registered embedding (a kd-tree
 //!    query), then the embedding grown to `refine_k` dimensions, the
 //!    orthogonal transform re-estimated from the map by Procrustes and the
-//!    map re-assigned at each step; finally every vertex of Y assigned, the
+//!    map re-assigned at each step (by default each nearest vertex found
+//!    by a search over X's mesh from the previous answer,
+//!    [`NearestSearch`]); finally every vertex of Y assigned, the
 //!    transform estimated once more from that whole map and every vertex
 //!    assigned again: a dense map.
 //!
@@ -54,8 +56,10 @@
 //! `m` neighbours each among `M'` subsampled centres, the refinement's
 //! nearest-neighbour queries from `M'` points of Y (against all of X for
 //! the finalists; for every candidate's screening, `screening_points`
-//! against X's subsample), and `O(M log N)` for the two assignments of
-//! every vertex of Y. Memory `O((N + M) refine_k)`.
+//! against X's subsample), and for the two assignments of every vertex of
+//! Y `O(M b refine_k)` by the search of breadth `b` over X's mesh
+//! (`O(M log N)` queries by kd-tree, each slower with the dimension).
+//! Memory `O((N + M) refine_k)`.
 
 pub mod align;
 pub mod chamfer;
@@ -63,7 +67,7 @@ pub mod em;
 pub mod params;
 mod refine;
 
-pub use params::{EdgeDistance, Scaling, SmParams};
+pub use params::{EdgeDistance, NearestSearch, Scaling, SmParams};
 pub use refine::{Refined, Refinement};
 
 use mesh_core::Eigenbasis;

@@ -29,6 +29,24 @@ pub enum Scaling {
     CommuteTime,
 }
 
+/// How the refinement's and the assignment's nearest vertices are found
+/// (in a methods file `search = "kd-tree"` or `search = { descent = 16 }`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NearestSearch {
+    /// Exactly, by kd-tree ([`mesh_core::knn`]), whose cost grows with the
+    /// dimension and the size of X.
+    KdTree,
+    /// Past the refinement's first stage, by a best-first search of this
+    /// breadth over X's mesh from the previous answers
+    /// ([`mesh_core::descent`]): each query of a refinement round from its
+    /// answer in the round before, each vertex of Y in the assignment from
+    /// its subsample cell's answer. Breadth 16 chose as the kd-tree did on
+    /// the default dataset (docs/results.md), at a cost that does not grow
+    /// with the dimension (docs/performance.md).
+    Descent(usize),
+}
+
 /// Parameters, with the defaults used in the benchmark.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -65,8 +83,10 @@ pub struct SmParams {
     /// of X, default 1000, at most [`crate::SAMPLE_POINTS`]); the final
     /// assignment uses every vertex.
     pub em_points: usize,
-    /// Dimension the map is refined up to after the registration (default 16,
-    /// the kd-tree's limit; `k` for none).
+    /// Dimension the map is refined up to after the registration (default
+    /// 48: the true correspondence's own registration error falls with it,
+    /// to a tenth of its 16-dimensional value on the default dataset's
+    /// micro holes, docs/results.md; `k` for none).
     pub refine_k: usize,
     /// Dimensions added per refinement step (default 3).
     pub refine_step: usize,
@@ -95,18 +115,14 @@ pub struct SmParams {
     pub finalists: usize,
     /// Dimension up to which every finalist is refined before they are
     /// compared; the winner alone is then refined on to `refine_k` (default
-    /// `None`: all of them to `refine_k`). Below `refine_k` it saves the
+    /// 17; `None`: all of them to `refine_k`). Below `refine_k` it saves the
     /// losers' largest searches: refined to 48 dimensions, compared at 17
     /// chose as well on the default dataset (docs/results.md, "SM refined
     /// in 48 dimensions").
     pub compare_k: Option<usize>,
-    /// The refinement's and the assignment's nearest vertices of X found,
-    /// past the first stage, by a best-first search of this breadth over
-    /// X's mesh from the previous answers ([`mesh_core::descent`]) instead
-    /// of by kd-tree (default `None`: the kd-tree). The kd-tree's cost
-    /// grows with the dimension and X's size; the search's does not
-    /// (docs/performance.md).
-    pub descent: Option<usize>,
+    /// How the refinement and the assignment find the nearest vertices of
+    /// X (default [`NearestSearch::Descent`] of breadth 16).
+    pub search: NearestSearch,
     /// Handles of Y that X does not have (a weld's tubes: rings of a few
     /// faces that do not split Y, [`mesh_core::handles::extra_handles`])
     /// cut before Y's graph is built (default off: not a step of the
@@ -126,15 +142,15 @@ impl Default for SmParams {
             neighbors: 8,
             outliers: 0.05,
             em_points: 1000,
-            refine_k: 16,
+            refine_k: 48,
             refine_step: 3,
             refine_rounds: 2,
             screening: true,
             screening_k: 11,
             screening_points: crate::SAMPLE_POINTS,
             finalists: 2,
-            compare_k: None,
-            descent: None,
+            compare_k: Some(17),
+            search: NearestSearch::Descent(16),
             cut_handles: false,
         }
     }
@@ -183,8 +199,8 @@ impl SmParams {
                 "k..=refine_k",
             )?;
         }
-        if let Some(breadth) = self.descent {
-            MatchError::check_range("descent", breadth, 1..=1024)?;
+        if let NearestSearch::Descent(breadth) = self.search {
+            MatchError::check_range("search.descent", breadth, 1..=1024)?;
         }
         MatchError::check_range("finalists", self.finalists, 1..=crate::CANDIDATES)
     }

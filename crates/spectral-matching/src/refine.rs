@@ -1,6 +1,6 @@
 //! Step 4, the refinement in more dimensions and the dense output.
 
-use crate::{SpectralMatcher, em, rows_of};
+use crate::{NearestSearch, SpectralMatcher, em, rows_of};
 use mesh_core::descent::Descent;
 use mesh_core::knn::NearestNeighbors;
 use mesh_core::{MatchError, Shape, Topology};
@@ -19,7 +19,7 @@ pub struct Refinement {
     x_ids: Vec<u32>,
     /// Where [`Refinement::screen`] stops.
     screening: Cut,
-    /// With [`crate::SmParams::descent`], what the descents need.
+    /// With [`NearestSearch::Descent`], what the searches need.
     descent: Option<Seeding>,
 }
 
@@ -142,7 +142,8 @@ impl Refinement {
             let x_sub = rows_of(&x, dim, ix);
             stages.push(Stage {
                 dim,
-                tree: (s == 0 || p.descent.is_none()).then(|| NearestNeighbors::new(&x, dim)),
+                tree: (s == 0 || p.search == NearestSearch::KdTree)
+                    .then(|| NearestNeighbors::new(&x, dim)),
                 sub_tree: (p.screening && dim <= p.screening_k)
                     .then(|| NearestNeighbors::new(&x_sub, dim)),
                 x_sub,
@@ -151,13 +152,13 @@ impl Refinement {
             });
             target_last = y;
         }
-        let descent = match p.descent {
-            Some(breadth) => Some(Seeding {
+        let descent = match p.search {
+            NearestSearch::Descent(breadth) => Some(Seeding {
                 null: null.topology()?,
                 breadth,
                 cell_of: cells(target, iy)?,
             }),
-            None => None,
+            NearestSearch::KdTree => None,
         };
         Ok(Self {
             stages,

@@ -10,7 +10,7 @@
 
 use creatures::{Creature, CreatureParams};
 use mesh_core::{MatchError, Matcher, Shape};
-use spectral_matching::{SmParams, SpectralMatcher};
+use spectral_matching::{NearestSearch, SmParams, SpectralMatcher};
 use test_kit::contract::Disconnected;
 
 #[test]
@@ -41,10 +41,18 @@ fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
             finalists: 4,
             ..SmParams::default()
         };
+        // SM as it was before 48 dimensions: 16, every search by kd-tree.
+        let sixteen = SmParams {
+            refine_k: 16,
+            compare_k: None,
+            search: NearestSearch::KdTree,
+            ..SmParams::default()
+        };
         for m in [
             SpectralMatcher::sm1(SmParams::default()).unwrap(),
             SpectralMatcher::sm2(SmParams::default()).unwrap(),
             SpectralMatcher::sm1(unscreened).unwrap(),
+            SpectralMatcher::sm1(sixteen).unwrap(),
         ] {
             let corr = m.correspond(&sx, &sy).unwrap();
             let map = corr.vertex_map(&x).unwrap();
@@ -91,7 +99,7 @@ fn bad_parameters_are_named() {
         })
     ));
     // The screening stops between `k` and `refine_k`.
-    for screening_k in [4, 17] {
+    for screening_k in [4, 49] {
         assert_eq!(
             refused(SmParams {
                 screening_k,
@@ -115,7 +123,7 @@ fn bad_parameters_are_named() {
         "screening_points"
     );
     // The finalists are compared between `k` and `refine_k` dimensions.
-    for compare_k in [4, 17] {
+    for compare_k in [4, 49] {
         assert_eq!(
             refused(SmParams {
                 compare_k: Some(compare_k),
@@ -124,6 +132,13 @@ fn bad_parameters_are_named() {
             "compare_k"
         );
     }
+    assert_eq!(
+        refused(SmParams {
+            search: NearestSearch::Descent(0),
+            ..defaults()
+        }),
+        "search.descent"
+    );
     for finalists in [0, spectral_matching::CANDIDATES + 1] {
         assert_eq!(
             refused(SmParams {
