@@ -42,8 +42,10 @@ pub enum NearestSearch {
     /// ([`mesh_core::descent`]): each query of a refinement round from its
     /// answer in the round before, each vertex of Y in the assignment from
     /// its subsample cell's answer. Breadth 16 chose as the kd-tree did on
-    /// the default dataset (docs/results.md), at a cost that does not grow
-    /// with the dimension (docs/performance.md).
+    /// the default dataset but left the real horse's isometry pairs at
+    /// 0.06-0.09; 64 brings them to 0.00 as the kd-tree does
+    /// (docs/results.md), at a cost that does not grow with the dimension
+    /// (docs/performance.md).
     Descent(usize),
 }
 
@@ -121,7 +123,7 @@ pub struct SmParams {
     /// in 48 dimensions").
     pub compare_k: Option<usize>,
     /// How the refinement and the assignment find the nearest vertices of
-    /// X (default [`NearestSearch::Descent`] of breadth 16).
+    /// X (default [`NearestSearch::Descent`] of breadth 64).
     pub search: NearestSearch,
     /// Handles of Y that X does not have (a weld's tubes: rings of a few
     /// faces that do not split Y, [`mesh_core::handles::extra_handles`])
@@ -150,7 +152,7 @@ impl Default for SmParams {
             screening_points: crate::SAMPLE_POINTS,
             finalists: 2,
             compare_k: Some(17),
-            search: NearestSearch::Descent(16),
+            search: NearestSearch::Descent(64),
             cut_handles: false,
         }
     }
