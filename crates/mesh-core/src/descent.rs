@@ -12,6 +12,7 @@
 //! neighbour on the other mesh) almost always does. How often it is not,
 //! and what that costs, is measured in docs/performance.md.
 
+use crate::knn::squared_distance;
 use crate::topology::Csr;
 use rayon::prelude::*;
 use std::cmp::Reverse;
@@ -93,7 +94,7 @@ impl<'a> Descent<'a> {
 
     fn distance(&self, v: u32, query: &[f64]) -> f64 {
         let p = &self.points[v as usize * self.dim..(v as usize + 1) * self.dim];
-        let d: f64 = p.iter().zip(query).map(|(a, b)| (a - b) * (a - b)).sum();
+        let d = squared_distance(p, query);
         // A point with a non-finite coordinate is never an answer.
         if d.is_nan() { f64::INFINITY } else { d }
     }

@@ -140,7 +140,7 @@ impl fmt::Debug for NearestNeighbors {
 }
 
 /// The squared distance between two rows, its terms summed in order.
-fn squared_distance(p: &[f64], q: &[f64]) -> f64 {
+pub(crate) fn squared_distance(p: &[f64], q: &[f64]) -> f64 {
     p.iter().zip(q).map(|(a, b)| (a - b) * (a - b)).sum()
 }
 
