@@ -64,12 +64,14 @@
 pub mod align;
 pub mod chamfer;
 pub mod em;
+mod embedding;
 pub mod params;
 mod refine;
 
 pub use params::{EdgeDistance, NearestSearch, Scaling, SmParams};
 pub use refine::{Refined, Refinement};
 
+use embedding::ScaledColumns;
 use mesh_core::Eigenbasis;
 use mesh_core::handles::matched_without_extra_handles;
 use mesh_core::sampling::{Euclidean, farthest_point_sampling};
@@ -213,34 +215,20 @@ impl SpectralMatcher {
     /// The embedding in `k` dimensions (at most `max(k, refine_k)`, what the
     /// cached basis holds), scaled as the parameters say.
     pub fn embedding_with(&self, shape: &Shape, k: usize) -> Result<Vec<f64>, MatchError> {
+        Ok(self.scaled_columns(shape, k)?.embedding(k, None))
+    }
+
+    /// The first `columns` scaled eigenvectors of a shape, from which its
+    /// embedding in up to `columns` dimensions is taken.
+    fn scaled_columns(&self, shape: &Shape, columns: usize) -> Result<ScaledColumns, MatchError> {
         let basis = self.basis(shape)?;
-        let (basis, skip) = (&basis.0, basis.1);
-        let n = shape.mesh().n_vertices();
-        let mut out = vec![0.0; n * k];
-        for c in 0..k {
-            let col = basis.vectors.col(skip + c);
-            let ms = (0..n).map(|i| col[i] * col[i]).sum::<f64>() / n as f64;
-            let mut s = 1.0 / ms.sqrt().max(1e-300);
-            if self.params.scaling == Scaling::CommuteTime {
-                s /= basis.values[skip + c].max(1e-300).sqrt();
-            }
-            for i in 0..n {
-                out[i * k + c] = s * col[i];
-            }
-        }
-        if self.params.scaling == Scaling::CommuteTime {
-            // Mean squared norm 1.
-            let ms = out.iter().map(|v| v * v).sum::<f64>() / n as f64;
-            let s = 1.0 / ms.sqrt().max(1e-300);
-            out.iter_mut().for_each(|v| *v *= s);
-        }
-        if self.params.hypersphere {
-            for row in out.chunks_exact_mut(k) {
-                let norm = row.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-300);
-                row.iter_mut().for_each(|v| *v /= norm);
-            }
-        }
-        Ok(out)
+        Ok(ScaledColumns::new(
+            &basis.0,
+            basis.1,
+            columns,
+            self.params.scaling,
+            self.params.hypersphere,
+        ))
     }
 }
 

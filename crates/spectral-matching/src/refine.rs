@@ -1,6 +1,6 @@
 //! Step 4, the refinement in more dimensions and the dense output.
 
-use crate::{NearestSearch, SpectralMatcher, em, rows_of};
+use crate::{NearestSearch, SpectralMatcher, em};
 use mesh_core::descent::Descent;
 use mesh_core::knn::NearestNeighbors;
 use mesh_core::{MatchError, Shape, Topology};
@@ -134,24 +134,29 @@ impl Refinement {
         while dims[dims.len() - 1] < p.refine_k {
             dims.push((dims[dims.len() - 1] + p.refine_step).min(p.refine_k));
         }
-        let mut stages = Vec::with_capacity(dims.len());
-        let mut target_last = Vec::new();
-        for (s, &dim) in dims.iter().enumerate() {
-            let x = sm.embedding_with(null, dim)?;
-            let y = sm.embedding_with(target, dim)?;
-            let x_sub = rows_of(&x, dim, ix);
-            stages.push(Stage {
-                dim,
-                tree: (s == 0 || p.search == NearestSearch::KdTree)
-                    .then(|| NearestNeighbors::new(&x, dim)),
-                sub_tree: (p.screening && dim <= p.screening_k)
-                    .then(|| NearestNeighbors::new(&x_sub, dim)),
-                x_sub,
-                y_sub: rows_of(&y, dim, iy),
-                x,
-            });
-            target_last = y;
-        }
+        let last_dim = dims[dims.len() - 1];
+        let x_columns = sm.scaled_columns(null, last_dim)?;
+        let y_columns = sm.scaled_columns(target, last_dim)?;
+        let stages = dims
+            .iter()
+            .enumerate()
+            .map(|(s, &dim)| {
+                let x = x_columns.embedding(dim, None);
+                let x_sub = x_columns.embedding(dim, Some(ix));
+                Stage {
+                    dim,
+                    tree: (s == 0 || p.search == NearestSearch::KdTree)
+                        .then(|| NearestNeighbors::new(&x, dim)),
+                    sub_tree: (p.screening && dim <= p.screening_k)
+                        .then(|| NearestNeighbors::new(&x_sub, dim)),
+                    x_sub,
+                    // Y's whole embedding only in the last stage.
+                    y_sub: y_columns.embedding(dim, Some(iy)),
+                    x,
+                }
+            })
+            .collect();
+        let target_last = y_columns.embedding(last_dim, None);
         let descent = match p.search {
             NearestSearch::Descent(breadth) => Some(Seeding {
                 null: null.topology()?,
