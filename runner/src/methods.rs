@@ -62,11 +62,6 @@ pub(crate) fn unknown(name: &str) -> anyhow::Error {
     )
 }
 
-/// The matcher called `name`, with its default parameters.
-pub fn matcher(name: &str) -> Result<Box<dyn Matcher>> {
-    with_params(name, &toml::Table::new())
-}
-
 /// `params` as the parameter struct `P` (defaults for what it leaves out).
 /// Each key is tried alone first, so that an unknown or ill-typed field is
 /// named in the error.
@@ -83,8 +78,26 @@ fn parse_params<P: DeserializeOwned>(params: &toml::Table) -> Result<P> {
         .map_err(|e| anyhow!("params: {}", e.message().trim()))
 }
 
+/// A built-in matcher and every parameter it runs with, defaults included,
+/// as its records' provenance names them: a resumed sweep whose build
+/// changed a default runs the method again instead of keeping records made
+/// under the old one.
+struct Built {
+    matcher: Box<dyn Matcher>,
+    params: String,
+}
+
+impl Built {
+    fn new<P: std::fmt::Debug>(name: &str, matcher: impl Matcher + 'static, params: &P) -> Self {
+        Self {
+            matcher: Box::new(matcher),
+            params: format!("{name} {params:?}"),
+        }
+    }
+}
+
 /// The built-in matcher `name` with `params` over its defaults, validated.
-fn with_params(name: &str, params: &toml::Table) -> Result<Box<dyn Matcher>> {
+fn with_params(name: &str, params: &toml::Table) -> Result<Built> {
     use lb_matching::{LbMatcher, LbParams};
     use spectral_matching::{SmParams, SpectralMatcher};
     let no_params = || -> Result<()> {
@@ -94,19 +107,40 @@ fn with_params(name: &str, params: &toml::Table) -> Result<Box<dyn Matcher>> {
         Ok(())
     };
     Ok(match name {
-        "sm1" => Box::new(SpectralMatcher::sm1(parse_params::<SmParams>(params)?)?),
-        "sm2" => Box::new(SpectralMatcher::sm2(parse_params::<SmParams>(params)?)?),
-        "lb1" => Box::new(LbMatcher::lb1(parse_params::<LbParams>(params)?)?),
-        "lb2" => Box::new(LbMatcher::lb2(parse_params::<LbParams>(params)?)?),
-        "gmds" => Box::new(gmds::GmdsMatcher::new(parse_params(params)?)?),
-        "fm" => Box::new(fmap_matching::FmMatcher::new(parse_params(params)?)?),
-        "x-fail" => {
-            no_params()?;
-            Box::new(Failing { panic: false })
+        "sm1" | "sm2" => {
+            let p = parse_params::<SmParams>(params)?;
+            let sm = if name == "sm1" {
+                SpectralMatcher::sm1(p)?
+            } else {
+                SpectralMatcher::sm2(p)?
+            };
+            Built::new(name, sm, &p)
         }
-        "x-panic" => {
+        "lb1" | "lb2" => {
+            let p = parse_params::<LbParams>(params)?;
+            let lb = if name == "lb1" {
+                LbMatcher::lb1(p)?
+            } else {
+                LbMatcher::lb2(p)?
+            };
+            Built::new(name, lb, &p)
+        }
+        "gmds" => {
+            let p: gmds::GmdsParams = parse_params(params)?;
+            Built::new(name, gmds::GmdsMatcher::new(p)?, &p)
+        }
+        "fm" => {
+            let p: fmap_matching::FmParams = parse_params(params)?;
+            Built::new(name, fmap_matching::FmMatcher::new(p)?, &p)
+        }
+        "x-fail" | "x-panic" => {
             no_params()?;
-            Box::new(Failing { panic: true })
+            Built {
+                matcher: Box::new(Failing {
+                    panic: name == "x-panic",
+                }),
+                params: name.to_string(),
+            }
         }
         _ => return Err(unknown(name)),
     })
@@ -167,23 +201,25 @@ impl Catalog {
         let secs = |t: Option<f64>| t.and_then(|t| benchmark::sweep::pair_seconds(t).ok());
         let from_file = self.file.as_ref().and_then(|f| f.get(name).map(|m| (f, m)));
         let Some((file, m)) = from_file else {
+            let built = with_params(name, &toml::Table::new())?;
             return Ok(Method {
                 name: name.to_string(),
-                matcher: Arc::from(matcher(name)?),
+                matcher: Arc::from(built.matcher),
                 timeout: secs(self.pair_timeout),
-                params: name.to_string(),
+                params: built.params,
             });
         };
         let at = || format!("{}: method `{name}`", file.path.display());
         Ok(match m {
-            FileMethod::Variant { builtin, params } => Method {
-                name: name.to_string(),
-                matcher: Arc::from(
-                    with_params(builtin, params).map_err(|e| anyhow!("{}: {e:#}", at()))?,
-                ),
-                timeout: secs(self.pair_timeout),
-                params: variant_params(builtin, params),
-            },
+            FileMethod::Variant { builtin, params } => {
+                let built = with_params(builtin, params).map_err(|e| anyhow!("{}: {e:#}", at()))?;
+                Method {
+                    name: name.to_string(),
+                    matcher: Arc::from(built.matcher),
+                    timeout: secs(self.pair_timeout),
+                    params: built.params,
+                }
+            }
             FileMethod::External(spec) => {
                 let mut spec = spec.clone();
                 spec.timeout = spec.timeout.or(self.pair_timeout);
@@ -200,16 +236,6 @@ impl Catalog {
             }
         })
     }
-}
-
-/// A variant as its records name it: the built-in method and the
-/// parameters given, in key order (`fm {k = 80, zoomout_steps = 3}`).
-fn variant_params(builtin: &str, params: &toml::Table) -> String {
-    let fields: Vec<String> = params
-        .iter()
-        .map(|(key, value)| format!("{key} = {value}"))
-        .collect();
-    format!("{builtin} {{{}}}", fields.join(", "))
 }
 
 /// `--pair-timeout`: a positive number of seconds, at most

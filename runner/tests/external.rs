@@ -271,6 +271,16 @@ fn variants_are_built_and_refused_before_the_sweep() {
     assert_eq!(variant["method"], "sm1-k4");
     // Another embedding dimension: another registration.
     assert_ne!(base["diagnostics"], variant["diagnostics"]);
+    // Its provenance: the parameters given over every default.
+    let params = spectral_matching::SmParams {
+        k: 4,
+        ..Default::default()
+    };
+    assert_eq!(
+        variant["provenance"]["method"],
+        format!("sm1 {params:?}"),
+        "{variant}"
+    );
     // An unknown parameter: refused in one line naming the file, the method
     // and the field, before anything is written.
     std::fs::write(

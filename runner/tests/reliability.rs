@@ -295,6 +295,14 @@ fn resume_refuses_records_of_other_settings_and_force_runs_them_again() {
     let record = out.join("records/sm1/0001.noise.1.json");
     let first = std::fs::read_to_string(&record).unwrap();
     let plan = std::fs::read_to_string(out.join("sweep.json")).unwrap();
+    // A built-in method's record names every parameter it ran with, so a
+    // build that changes a default does not resume over it.
+    let recorded: serde_json::Value = serde_json::from_str(&first).unwrap();
+    assert_eq!(
+        recorded["provenance"]["method"],
+        format!("sm1 {:?}", spectral_matching::SmParams::default()),
+        "{recorded}"
+    );
 
     // The same settings: nothing runs again.
     common::stdout_of(&sweep(&data, &out).arg("--resume").output().unwrap());
