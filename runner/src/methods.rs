@@ -88,18 +88,29 @@ struct Built {
 }
 
 impl Built {
-    fn new<P: std::fmt::Debug>(name: &str, matcher: impl Matcher + 'static, params: &P) -> Self {
-        Self {
-            matcher: Box::new(matcher),
-            params: format!("{name} {params:?}"),
-        }
+    /// `params` read as `P` over its defaults, then `make` (which
+    /// validates them).
+    fn from<P, M>(
+        name: &str,
+        params: &toml::Table,
+        make: impl FnOnce(P) -> std::result::Result<M, mesh_core::MatchError>,
+    ) -> Result<Self>
+    where
+        P: DeserializeOwned + std::fmt::Debug + Copy,
+        M: Matcher + 'static,
+    {
+        let p: P = parse_params(params)?;
+        Ok(Self {
+            matcher: Box::new(make(p)?),
+            params: format!("{name} {p:?}"),
+        })
     }
 }
 
 /// The built-in matcher `name` with `params` over its defaults, validated.
 fn with_params(name: &str, params: &toml::Table) -> Result<Built> {
-    use lb_matching::{LbMatcher, LbParams};
-    use spectral_matching::{SmParams, SpectralMatcher};
+    use lb_matching::LbMatcher;
+    use spectral_matching::SpectralMatcher;
     let no_params = || -> Result<()> {
         if let Some(key) = params.keys().next() {
             bail!("params.{key}: `{name}` takes no parameters");
@@ -107,32 +118,12 @@ fn with_params(name: &str, params: &toml::Table) -> Result<Built> {
         Ok(())
     };
     Ok(match name {
-        "sm1" | "sm2" => {
-            let p = parse_params::<SmParams>(params)?;
-            let sm = if name == "sm1" {
-                SpectralMatcher::sm1(p)?
-            } else {
-                SpectralMatcher::sm2(p)?
-            };
-            Built::new(name, sm, &p)
-        }
-        "lb1" | "lb2" => {
-            let p = parse_params::<LbParams>(params)?;
-            let lb = if name == "lb1" {
-                LbMatcher::lb1(p)?
-            } else {
-                LbMatcher::lb2(p)?
-            };
-            Built::new(name, lb, &p)
-        }
-        "gmds" => {
-            let p: gmds::GmdsParams = parse_params(params)?;
-            Built::new(name, gmds::GmdsMatcher::new(p)?, &p)
-        }
-        "fm" => {
-            let p: fmap_matching::FmParams = parse_params(params)?;
-            Built::new(name, fmap_matching::FmMatcher::new(p)?, &p)
-        }
+        "sm1" => Built::from(name, params, SpectralMatcher::sm1)?,
+        "sm2" => Built::from(name, params, SpectralMatcher::sm2)?,
+        "lb1" => Built::from(name, params, LbMatcher::lb1)?,
+        "lb2" => Built::from(name, params, LbMatcher::lb2)?,
+        "gmds" => Built::from(name, params, gmds::GmdsMatcher::new)?,
+        "fm" => Built::from(name, params, fmap_matching::FmMatcher::new)?,
         "x-fail" | "x-panic" => {
             no_params()?;
             Built {

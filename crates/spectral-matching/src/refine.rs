@@ -1,6 +1,6 @@
 //! Step 4, the refinement in more dimensions and the dense output.
 
-use crate::{NearestSearch, SpectralMatcher, em};
+use crate::{NearestSearch, SpectralMatcher, em, rows_of};
 use mesh_core::descent::Descent;
 use mesh_core::knn::NearestNeighbors;
 use mesh_core::{MatchError, Shape, Topology};
@@ -142,7 +142,7 @@ impl Refinement {
             .enumerate()
             .map(|(s, &dim)| {
                 let x = x_columns.embedding(dim, None);
-                let x_sub = x_columns.embedding(dim, Some(ix));
+                let x_sub = rows_of(&x, dim, ix);
                 Stage {
                     dim,
                     tree: (s == 0 || p.search == NearestSearch::KdTree)
