@@ -116,15 +116,25 @@ pub struct SmParams {
     /// screening is `screening = false, finalists = 4`).
     pub finalists: usize,
     /// Dimension up to which every finalist is refined before they are
-    /// compared; the winner alone is then refined on to `refine_k` (default
-    /// 17; `None`: all of them to `refine_k`). Below `refine_k` it saves the
-    /// losers' largest searches: refined to 48 dimensions, compared at 17
-    /// chose as well on the default dataset (docs/results.md, "SM refined
-    /// in 48 dimensions").
+    /// compared; the winner alone is then refined on to `refine_k`
+    /// (default `None`: all of them to `refine_k`). Below `refine_k` it
+    /// saves the losers' largest searches, but compared at 17 SM1 chose a
+    /// front-back exchange on the reconstruction's david micro holes 4
+    /// (docs/results.md, "The finalists compared in 48 dimensions").
     pub compare_k: Option<usize>,
     /// How the refinement and the assignment find the nearest vertices of
     /// X (default [`NearestSearch::Descent`] of breadth 64).
     pub search: NearestSearch,
+    /// With [`NearestSearch::Descent`], the breadth of the refinement
+    /// rounds' searches, each from its query's answer in the round before
+    /// (default 16: a round moves its queries little, so a narrower front
+    /// than the assignment's finds the same answers, in about a tenth less
+    /// time a run on the default creatures; 8 left the real dog's isometry
+    /// 1 at 0.03,
+    /// docs/results.md, "The refinement's searches narrowed, the
+    /// finalists compared at 48"). The assignment of every vertex keeps
+    /// `search`'s breadth.
+    pub refine_breadth: usize,
     /// Handles of Y that X does not have (a weld's tubes: rings of a few
     /// faces that do not split Y, [`mesh_core::handles::extra_handles`])
     /// cut before Y's graph is built (default off: not a step of the
@@ -151,8 +161,9 @@ impl Default for SmParams {
             screening_k: 11,
             screening_points: crate::SAMPLE_POINTS,
             finalists: 2,
-            compare_k: Some(17),
+            compare_k: None,
             search: NearestSearch::Descent(64),
+            refine_breadth: 16,
             cut_handles: false,
         }
     }
@@ -204,6 +215,7 @@ impl SmParams {
         if let NearestSearch::Descent(breadth) = self.search {
             MatchError::check_range("search.descent", breadth, 1..=1024)?;
         }
+        MatchError::check_range("refine_breadth", self.refine_breadth, 1..=1024)?;
         MatchError::check_range("finalists", self.finalists, 1..=crate::CANDIDATES)
     }
 }

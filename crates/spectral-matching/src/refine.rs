@@ -29,7 +29,10 @@ pub struct Refinement {
 /// assignment from the answer of its subsample point.
 struct Seeding {
     null: Arc<Topology>,
+    /// The assignment's breadth.
     breadth: usize,
+    /// The refinement rounds' breadth.
+    refine_breadth: usize,
     /// For each vertex of Y, its nearest point of Y's subsample along Y's
     /// edges (a position in the subsample).
     cell_of: Vec<u32>,
@@ -161,6 +164,7 @@ impl Refinement {
             NearestSearch::Descent(breadth) => Some(Seeding {
                 null: null.topology()?,
                 breadth,
+                refine_breadth: p.refine_breadth,
                 cell_of: cells(target, iy)?,
             }),
             NearestSearch::KdTree => None,
@@ -211,12 +215,23 @@ impl Refinement {
 
     /// The nearest vertex of X to each of `queries` in `stage`: by descent
     /// from `seeds` where there are seeds and the parameters ask for
-    /// descent, by the kd-tree otherwise.
-    fn nearest_in(&self, stage: &Stage, queries: &[f64], seeds: Option<&[u32]>) -> Vec<(u32, f64)> {
-        let search = self
-            .descent
-            .as_ref()
-            .and_then(|d| Descent::new(&stage.x, stage.dim, &d.null.vertex_neighbors, d.breadth));
+    /// descent (of the assignment's breadth or, with `in_refinement`, the
+    /// rounds'), by the kd-tree otherwise.
+    fn nearest_in(
+        &self,
+        stage: &Stage,
+        queries: &[f64],
+        seeds: Option<&[u32]>,
+        in_refinement: bool,
+    ) -> Vec<(u32, f64)> {
+        let search = self.descent.as_ref().and_then(|d| {
+            let breadth = if in_refinement {
+                d.refine_breadth
+            } else {
+                d.breadth
+            };
+            Descent::new(&stage.x, stage.dim, &d.null.vertex_neighbors, breadth)
+        });
         match (search, seeds) {
             (Some(search), Some(seeds)) => search.nearest_batch(queries, seeds),
             _ => stage.nearest_by_tree(queries),
@@ -243,7 +258,7 @@ impl Refinement {
         let nearest_of = |stage: &Stage, r: &[f64], seeds: Option<&[u32]>| -> Vec<(u32, f64)> {
             let moved = em::transform(r, stage.dim, stage.y_queries(points));
             let Some(sub_tree) = stage.sub_tree.as_ref().filter(|_| screening) else {
-                return self.nearest_in(stage, &moved, seeds);
+                return self.nearest_in(stage, &moved, seeds, true);
             };
             let mut found = sub_tree.nearest_batch(&moved);
             for f in &mut found {
@@ -292,10 +307,15 @@ impl Refinement {
                 .collect()
         });
         let nearest = |r: &[f64], seeds: Option<&[u32]>| -> Vec<u32> {
-            self.nearest_in(last, &em::transform(r, last.dim, &self.target), seeds)
-                .into_iter()
-                .map(|(i, _)| i)
-                .collect()
+            self.nearest_in(
+                last,
+                &em::transform(r, last.dim, &self.target),
+                seeds,
+                false,
+            )
+            .into_iter()
+            .map(|(i, _)| i)
+            .collect()
         };
         let map = nearest(&refined.r, seeds.as_deref());
         let r = em::procrustes(&last.x, &self.target, last.dim, &map);

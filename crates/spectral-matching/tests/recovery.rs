@@ -139,6 +139,13 @@ fn bad_parameters_are_named() {
         }),
         "search.descent"
     );
+    assert_eq!(
+        refused(SmParams {
+            refine_breadth: 0,
+            ..defaults()
+        }),
+        "refine_breadth"
+    );
     for finalists in [0, spectral_matching::CANDIDATES + 1] {
         assert_eq!(
             refused(SmParams {
