@@ -24,7 +24,7 @@
 //!    order and sign of the first five is scored by the Chamfer distance
 //!    between small subsamples of the two embeddings ([`chamfer`], by
 //!    branch and bound on lower bounds from the first coordinates), and the
-//!    best [`CANDIDATES`] start a short registration each.
+//!    best [`SmParams::candidates`] start a short registration each.
 //! 3. Registration ([`em`]): EM with subsampled vertices of X as observations
 //!    and those of Y, aligned, as Gaussian centres plus a uniform outlier
 //!    cluster, for an orthogonal transform. Every short registration is
@@ -87,7 +87,7 @@ const TRIAL_ITERATIONS: usize = 20;
 /// Columns whose every order and sign is searched (`5! 2^5` alignments);
 /// later columns keep the densities' choice.
 const SEARCHED_COLUMNS: usize = 5;
-/// Alignments, the best by Chamfer distance, that start a trial registration.
+/// The default of [`SmParams::candidates`].
 pub const CANDIDATES: usize = 16;
 
 /// Points of each shape's farthest-point subsample on which the finalists
@@ -278,7 +278,7 @@ impl SpectralMatcher {
         let ys = rows(&y, k, &iy, SEARCH_POINTS);
         let searched = k.min(SEARCHED_COLUMNS);
         let mut trials: Vec<(align::Alignment, em::Registration)> =
-            chamfer::best_by_chamfer(&xs, &ys, k, searched, &a, CANDIDATES)
+            chamfer::best_by_chamfer(&xs, &ys, k, searched, &a, p.candidates)
                 .into_iter()
                 .map(|(trial, _)| {
                     let ya = align::apply(&ys, k, &trial);

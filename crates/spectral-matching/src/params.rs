@@ -73,6 +73,13 @@ pub struct SmParams {
     /// Points of the grid on which each eigenvector's value density is
     /// estimated (default 64, over 4 standard deviations either side).
     pub bins: usize,
+    /// Alignments, the best by Chamfer distance, that start a trial
+    /// registration (default [`crate::CANDIDATES`], 16). 32 found the
+    /// reconstruction's david sampling 2 (41.6 -> 6.5), whose 16 trials
+    /// were all far from the truth, at about 0.5 s more a run on the
+    /// default creatures (docs/results.md, "Twice the trial
+    /// registrations").
+    pub candidates: usize,
     /// EM iterations at most of each finalist's registration (default 60).
     pub iterations: usize,
     /// Clusters kept per observation in the E-step (default 8): the
@@ -150,6 +157,7 @@ impl Default for SmParams {
             scaling: Scaling::CommuteTime,
             hypersphere: true,
             bins: 64,
+            candidates: crate::CANDIDATES,
             iterations: 60,
             neighbors: 8,
             outliers: 0.05,
@@ -216,6 +224,12 @@ impl SmParams {
             MatchError::check_range("search.descent", breadth, 1..=1024)?;
         }
         MatchError::check_range("refine_breadth", self.refine_breadth, 1..=1024)?;
-        MatchError::check_range("finalists", self.finalists, 1..=crate::CANDIDATES)
+        MatchError::check_range("candidates", self.candidates, 1..=256)?;
+        MatchError::check_range_of(
+            "finalists",
+            self.finalists,
+            1..=self.candidates,
+            "1..=candidates",
+        )
     }
 }

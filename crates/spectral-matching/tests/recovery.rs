@@ -146,6 +146,15 @@ fn bad_parameters_are_named() {
         }),
         "refine_breadth"
     );
+    for candidates in [0, 257] {
+        assert_eq!(
+            refused(SmParams {
+                candidates,
+                ..defaults()
+            }),
+            "candidates"
+        );
+    }
     for finalists in [0, spectral_matching::CANDIDATES + 1] {
         assert_eq!(
             refused(SmParams {
