@@ -41,9 +41,9 @@
 //!    orthogonal transform re-estimated from the map by Procrustes and the
 //!    map re-assigned at each step (by default each nearest vertex found
 //!    by a search over X's mesh from the previous answer,
-//!    [`NearestSearch`], of breadth [`SmParams::refine_breadth`]); finally every vertex of Y assigned, the
-//!    transform estimated once more from that whole map and every vertex
-//!    assigned again: a dense map.
+//!    [`NearestSearch`], of breadth [`SmParams::refine_breadth`]); finally
+//!    every vertex of Y assigned, the transform estimated once more from
+//!    that whole map and every vertex assigned again: a dense map.
 //!
 //! With [`SmParams::cut_handles`] (off by default: not the paper's), a
 //! target with more handles than its null is first cut down to the null's

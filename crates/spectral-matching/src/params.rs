@@ -137,10 +137,9 @@ pub struct SmParams {
     /// (default 16: a round moves its queries little, so a narrower front
     /// than the assignment's finds the same answers, in about a tenth less
     /// time a run on the default creatures; 8 left the real dog's isometry
-    /// 1 at 0.03,
-    /// docs/results.md, "The refinement's searches narrowed, the
-    /// finalists compared at 48"). The assignment of every vertex keeps
-    /// `search`'s breadth.
+    /// 1 at 0.03, docs/results.md, "The refinement's searches narrowed,
+    /// the finalists compared at 48"). The assignment of every vertex
+    /// keeps `search`'s breadth.
     pub refine_breadth: usize,
     /// Handles of Y that X does not have (a weld's tubes: rings of a few
     /// faces that do not split Y, [`mesh_core::handles::extra_handles`])

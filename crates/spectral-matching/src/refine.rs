@@ -73,6 +73,16 @@ fn cells(target: &Shape, samples: &[u32]) -> Result<Vec<u32>, MatchError> {
     Ok(cell_of)
 }
 
+/// Which search asks for nearest vertices: each has its own descent
+/// breadth.
+#[derive(Clone, Copy, Debug)]
+enum Asker {
+    /// A refinement round, from the answers of the round before.
+    Round,
+    /// The assignment of every vertex of Y, from its cell's answer.
+    Assignment,
+}
+
 /// Where a screening refinement stops: its last dimension and its number of
 /// query points.
 #[derive(Clone, Copy, Debug)]
@@ -215,20 +225,19 @@ impl Refinement {
 
     /// The nearest vertex of X to each of `queries` in `stage`: by descent
     /// from `seeds` where there are seeds and the parameters ask for
-    /// descent (of the assignment's breadth or, with `in_refinement`, the
-    /// rounds'), by the kd-tree otherwise.
+    /// descent (of the breadth the asker's search has), by the kd-tree
+    /// otherwise.
     fn nearest_in(
         &self,
         stage: &Stage,
         queries: &[f64],
         seeds: Option<&[u32]>,
-        in_refinement: bool,
+        asker: Asker,
     ) -> Vec<(u32, f64)> {
         let search = self.descent.as_ref().and_then(|d| {
-            let breadth = if in_refinement {
-                d.refine_breadth
-            } else {
-                d.breadth
+            let breadth = match asker {
+                Asker::Round => d.refine_breadth,
+                Asker::Assignment => d.breadth,
             };
             Descent::new(&stage.x, stage.dim, &d.null.vertex_neighbors, breadth)
         });
@@ -258,7 +267,7 @@ impl Refinement {
         let nearest_of = |stage: &Stage, r: &[f64], seeds: Option<&[u32]>| -> Vec<(u32, f64)> {
             let moved = em::transform(r, stage.dim, stage.y_queries(points));
             let Some(sub_tree) = stage.sub_tree.as_ref().filter(|_| screening) else {
-                return self.nearest_in(stage, &moved, seeds, true);
+                return self.nearest_in(stage, &moved, seeds, Asker::Round);
             };
             let mut found = sub_tree.nearest_batch(&moved);
             for f in &mut found {
@@ -311,7 +320,7 @@ impl Refinement {
                 last,
                 &em::transform(r, last.dim, &self.target),
                 seeds,
-                false,
+                Asker::Assignment,
             )
             .into_iter()
             .map(|(i, _)| i)
