@@ -30,10 +30,14 @@
 //!    cluster, for an orthogonal transform. Every short registration is
 //!    screened ([`SmParams::screening`]): refined a first step, to
 //!    `screening_k` dimensions, from part of Y's subsample against X's
-//!    subsample. The `finalists` whose screening leaves the smallest
-//!    residual (without screening, the most likely) are registered on more
-//!    points and refined against every vertex of X; the smallest residual
-//!    wins (with [`SmParams::compare_k`], compared at that dimension, the
+//!    subsample (first on fewer of Y's points, `prescreen_points`, when
+//!    there are more than `prescreened` registrations, the `prescreened`
+//!    best going on). The `finalists` whose screening leaves the smallest
+//!    residual (without screening, the most likely), and the best of an
+//!    eigenvector order none of them has
+//!    ([`SmParams::new_order_finalist`]), are registered on more points
+//!    and refined against every vertex of X; the smallest residual wins
+//!    (with [`SmParams::compare_k`], compared at that dimension, the
 //!    winner alone refined further).
 //! 4. Refinement and output ([`Refinement`]): the subsample of Y matched to
 //!    the vertices of X nearest to its registered embedding (a kd-tree
@@ -55,10 +59,11 @@
 //! points, `O(I N' m log M')` for `I` EM iterations of `N'` observations with
 //! `m` neighbours each among `M'` subsampled centres, the refinement's
 //! nearest-neighbour queries from `M'` points of Y (against all of X for
-//! the finalists; for every candidate's screening, `screening_points`
-//! against X's subsample), and for the two assignments of every vertex of
-//! Y `O(M b refine_k)` by the search of breadth `b` over X's mesh
-//! (`O(M log N)` queries by kd-tree, each slower with the dimension).
+//! the finalists; for every candidate's screening, `prescreen_points`, then
+//! for the `prescreened` `screening_points`, against X's subsample), and
+//! for the two assignments of every vertex of Y `O(M b refine_k)` by the
+//! search of breadth `b` over X's mesh (`O(M log N)` queries by kd-tree,
+//! each slower with the dimension).
 //! Memory `O((N + M) refine_k)`.
 
 pub mod align;
@@ -88,7 +93,7 @@ const TRIAL_ITERATIONS: usize = 20;
 /// later columns keep the densities' choice.
 const SEARCHED_COLUMNS: usize = 5;
 /// The default of [`SmParams::candidates`].
-pub const CANDIDATES: usize = 16;
+pub const CANDIDATES: usize = 32;
 
 /// Points of each shape's farthest-point subsample on which the finalists
 /// are registered and refined (and of which the first `em_points` of X are
@@ -148,6 +153,45 @@ fn compose(r: &[f64], a: &align::Alignment, k: usize) -> Vec<f64> {
         }
     }
     out
+}
+
+/// A trial: an alignment of the embeddings and its short registration.
+type Trial = (align::Alignment, em::Registration);
+
+/// `trials` ordered by the residual of their screening on the first
+/// `points` of Y's subsample, the smallest first.
+fn screened(refinement: &Refinement, trials: Vec<Trial>, k: usize, points: usize) -> Vec<Trial> {
+    let mut scored: Vec<(f64, Trial)> = trials
+        .into_iter()
+        .map(|(trial, reg)| {
+            let refined = refinement.screen(compose(&reg.r, &trial, k), points);
+            (refined.residual, (trial, reg))
+        })
+        .collect();
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+    scored.into_iter().map(|(_, t)| t).collect()
+}
+
+/// With `trials` ordered best first and the first `count` the finalists,
+/// the best trial of an eigenvector order that none of them has moved to
+/// place `count`, as one finalist more; returns how many finalists there
+/// are. The trials of one order differ by signs, and their refinements
+/// often end at one map.
+fn with_new_order_finalist(trials: &mut Vec<Trial>, count: usize) -> usize {
+    let count = count.min(trials.len());
+    let orders: Vec<&[usize]> = trials[..count]
+        .iter()
+        .map(|t| t.0.perm.as_slice())
+        .collect();
+    let Some(at) = trials[count..]
+        .iter()
+        .position(|t| !orders.contains(&t.0.perm.as_slice()))
+    else {
+        return count;
+    };
+    let trial = trials.remove(count + at);
+    trials.insert(count, trial);
+    count + 1
 }
 
 /// SM1 (unnormalized Laplacian) or SM2 (normalized).
@@ -277,7 +321,7 @@ impl SpectralMatcher {
         let xs = rows(&x, k, &ix, SEARCH_POINTS);
         let ys = rows(&y, k, &iy, SEARCH_POINTS);
         let searched = k.min(SEARCHED_COLUMNS);
-        let mut trials: Vec<(align::Alignment, em::Registration)> =
+        let mut trials: Vec<Trial> =
             chamfer::best_by_chamfer(&xs, &ys, k, searched, &a, p.candidates)
                 .into_iter()
                 .map(|(trial, _)| {
@@ -291,19 +335,20 @@ impl SpectralMatcher {
             // Every trial refined a first step on the subsamples, the
             // smallest residuals going on: a short registration's
             // likelihood says little about where its refinement ends.
-            let mut screened: Vec<(f64, (align::Alignment, em::Registration))> = trials
-                .into_iter()
-                .map(|(trial, reg)| {
-                    let refined = refinement.screen(compose(&reg.r, &trial, k));
-                    (refined.residual, (trial, reg))
-                })
-                .collect();
-            screened.sort_by(|a, b| a.0.total_cmp(&b.0));
-            trials = screened.into_iter().map(|(_, t)| t).collect();
+            if trials.len() > p.prescreened {
+                trials = screened(&refinement, trials, k, p.prescreen_points);
+                trials.truncate(p.prescreened);
+            }
+            trials = screened(&refinement, trials, k, p.screening_points);
         } else {
             trials.sort_by(|a, b| b.1.log_likelihood.total_cmp(&a.1.log_likelihood));
         }
-        trials.truncate(p.finalists);
+        let finalists = if p.new_order_finalist {
+            with_new_order_finalist(&mut trials, p.finalists)
+        } else {
+            p.finalists
+        };
+        trials.truncate(finalists);
         // Each finalist: the EM of `em_points` of X's points as observations
         // and the subsample of Y as centres, then the refinement against
         // every vertex of X; the smallest residual wins.
@@ -347,5 +392,56 @@ impl SpectralMatcher {
             .with_diagnostic("em_iterations", reg.iterations as f64)
             .with_diagnostic("sigma2", reg.sigma2)
             .with_diagnostic("log_likelihood", reg.log_likelihood))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A trial of eigenvector order `perm`, told apart by `tag` (its
+    /// log-likelihood).
+    fn trial(perm: [usize; 3], tag: f64) -> Trial {
+        let alignment = align::Alignment {
+            perm: perm.to_vec(),
+            sign: vec![1.0; 3],
+            ambiguous: vec![false; 3],
+            cost: 0.0,
+        };
+        let registration = em::Registration {
+            r: vec![0.0; 9],
+            sigma2: 1.0,
+            iterations: 1,
+            log_likelihood: tag,
+        };
+        (alignment, registration)
+    }
+
+    fn tags(trials: &[Trial]) -> Vec<f64> {
+        trials.iter().map(|t| t.1.log_likelihood).collect()
+    }
+
+    #[test]
+    fn the_best_trial_of_a_new_order_is_one_finalist_more() {
+        let (a, b, c) = ([0, 1, 2], [1, 0, 2], [2, 1, 0]);
+        let mut trials = vec![
+            trial(a, 0.0),
+            trial(a, 1.0),
+            trial(a, 2.0),
+            trial(b, 3.0),
+            trial(c, 4.0),
+        ];
+        assert_eq!(with_new_order_finalist(&mut trials, 2), 3);
+        assert_eq!(tags(&trials), [0.0, 1.0, 3.0, 2.0, 4.0]);
+        // The finalists already hold two orders: c is the new one.
+        let mut trials = vec![trial(a, 0.0), trial(b, 1.0), trial(a, 2.0), trial(c, 3.0)];
+        assert_eq!(with_new_order_finalist(&mut trials, 2), 3);
+        assert_eq!(tags(&trials), [0.0, 1.0, 3.0, 2.0]);
+        // One order only, or too few trials: no finalist more.
+        let mut one_order = vec![trial(a, 0.0), trial(a, 1.0), trial(a, 2.0)];
+        assert_eq!(with_new_order_finalist(&mut one_order, 2), 2);
+        assert_eq!(tags(&one_order), [0.0, 1.0, 2.0]);
+        let mut few = vec![trial(a, 0.0)];
+        assert_eq!(with_new_order_finalist(&mut few, 2), 1);
     }
 }

@@ -74,11 +74,10 @@ pub struct SmParams {
     /// estimated (default 64, over 4 standard deviations either side).
     pub bins: usize,
     /// Alignments, the best by Chamfer distance, that start a trial
-    /// registration (default [`crate::CANDIDATES`], 16). 32 found the
-    /// reconstruction's david sampling 2 (41.6 -> 6.5), whose 16 trials
-    /// were all far from the truth, at about 0.5 s more a run on the
-    /// default creatures (docs/results.md, "Twice the trial
-    /// registrations").
+    /// registration (default [`crate::CANDIDATES`], 32: on the
+    /// reconstruction's david sampling 2 all of the best 16 start far
+    /// from the truth, and 32 take it from 41.6 to 6.5; docs/results.md,
+    /// "Twice the trial registrations").
     pub candidates: usize,
     /// EM iterations at most of each finalist's registration (default 60).
     pub iterations: usize,
@@ -115,13 +114,35 @@ pub struct SmParams {
     /// Points of Y's subsample whose nearest points the screening searches
     /// (the first of its farthest-point order; default all of it, 2000).
     pub screening_points: usize,
+    /// Trials that go on to the screening on `screening_points` points
+    /// (default 8): when there are more, every trial is first screened on
+    /// the first `prescreen_points` of Y's subsample and the `prescreened`
+    /// smallest residuals go on. With 32 trials, 8 prescreened on 500
+    /// points chose as screening all 32 on every point did, on all 135
+    /// default pairs, at half to two thirds of the screening's cost
+    /// (docs/results.md, "Twice the trial registrations, prescreened, with
+    /// a finalist of a new order").
+    pub prescreened: usize,
+    /// Points of Y's subsample the prescreening searches the nearest
+    /// points of (default 500, the first of its farthest-point order).
+    pub prescreen_points: usize,
     /// Trial registrations, the best screened (or without screening the
     /// most likely), registered in full and refined against every vertex
     /// of X, the smallest residual winning (default 2: one was as good on
     /// the default dataset but chose front-back exchanges on three of the
     /// reconstruction's david pairs, docs/results.md; SM before the
-    /// screening is `screening = false, finalists = 4`).
+    /// screening is `screening = false, finalists = 4, candidates = 16,
+    /// new_order_finalist = false`).
     pub finalists: usize,
+    /// One finalist more: the best trial of an eigenvector order that
+    /// none of the `finalists` has, if there is one (default true). With
+    /// 32 trials the reconstruction's david sampling 2 goes from 41.6 to
+    /// 6.7 (SM1); the two best screened trials alone, one order's signs,
+    /// exchanged david's topology 2 (16.8 -> 95.9), and the two best of
+    /// distinct orders exchanged its shot noise 2, 4 and 5
+    /// (docs/results.md, "Twice the trial registrations, prescreened, with
+    /// a finalist of a new order").
+    pub new_order_finalist: bool,
     /// Dimension up to which every finalist is refined before they are
     /// compared; the winner alone is then refined on to `refine_k`
     /// (default `None`: all of them to `refine_k`). Below `refine_k` it
@@ -167,7 +188,10 @@ impl Default for SmParams {
             screening: true,
             screening_k: 11,
             screening_points: crate::SAMPLE_POINTS,
+            prescreened: 8,
+            prescreen_points: 500,
             finalists: 2,
+            new_order_finalist: true,
             compare_k: None,
             search: NearestSearch::Descent(64),
             refine_breadth: 16,
@@ -229,6 +253,17 @@ impl SmParams {
             self.finalists,
             1..=self.candidates,
             "1..=candidates",
+        )?;
+        MatchError::check_range_of(
+            "prescreened",
+            self.prescreened,
+            self.finalists..=256,
+            "finalists..=256",
+        )?;
+        MatchError::check_range(
+            "prescreen_points",
+            self.prescreen_points,
+            16..=crate::SAMPLE_POINTS,
         )
     }
 }

@@ -17,8 +17,8 @@ pub struct Refinement {
     rounds: usize,
     /// The vertices of X's subsample.
     x_ids: Vec<u32>,
-    /// Where [`Refinement::screen`] stops.
-    screening: Cut,
+    /// The last dimension of [`Refinement::screen`].
+    screening_k: usize,
     /// With [`NearestSearch::Descent`], what the searches need.
     descent: Option<Seeding>,
 }
@@ -81,14 +81,6 @@ enum Asker {
     Round,
     /// The assignment of every vertex of Y, from its cell's answer.
     Assignment,
-}
-
-/// Where a screening refinement stops: its last dimension and its number of
-/// query points.
-#[derive(Clone, Copy, Debug)]
-struct Cut {
-    dim: usize,
-    points: usize,
 }
 
 /// A refined registration.
@@ -184,10 +176,7 @@ impl Refinement {
             target: target_last,
             rounds: p.refine_rounds,
             x_ids: ix.to_vec(),
-            screening: Cut {
-                dim: p.screening_k,
-                points: p.screening_points,
-            },
+            screening_k: p.screening_k,
             descent,
         })
     }
@@ -199,28 +188,28 @@ impl Refinement {
     /// up to `refine_k`. Returns the last transform and its residual (the
     /// symmetric mean squared nearest distance between the subsamples).
     pub fn run(&self, r: Vec<f64>) -> Refined {
-        self.refine(r, 0, usize::MAX, false, None)
+        self.refine(r, 0, usize::MAX, None, None)
     }
 
     /// [`Refinement::run`] through the stages up to dimension `dim` only.
     pub fn run_to(&self, r: Vec<f64>, dim: usize) -> Refined {
-        self.refine(r, 0, dim, false, None)
+        self.refine(r, 0, dim, None, None)
     }
 
     /// [`Refinement::run`] on from the last stage of at most `dim`
     /// dimensions, where `refined` was found.
     pub fn continue_past(&self, refined: Refined, dim: usize) -> Refined {
         let from = self.stages.iter().rposition(|s| s.dim <= dim).unwrap_or(0);
-        self.refine(refined.r, from, usize::MAX, false, Some(&refined.nearest))
+        self.refine(refined.r, from, usize::MAX, None, Some(&refined.nearest))
     }
 
     /// [`Refinement::run`] cut short to screen a trial registration: the
-    /// first `screening_points` of Y's subsample searched among X's
-    /// subsample instead of all its vertices, up to dimension
-    /// `screening_k` (against all of X unless the parameters ask for
-    /// screening, which builds the subsample's trees).
-    pub fn screen(&self, r: Vec<f64>) -> Refined {
-        self.refine(r, 0, self.screening.dim, true, None)
+    /// first `points` of Y's subsample searched among X's subsample
+    /// instead of all its vertices, up to dimension `screening_k` (against
+    /// all of X unless the parameters ask for screening, which builds the
+    /// subsample's trees).
+    pub fn screen(&self, r: Vec<f64>, points: usize) -> Refined {
+        self.refine(r, 0, self.screening_k, Some(points), None)
     }
 
     /// The nearest vertex of X to each of `queries` in `stage`: by descent
@@ -249,24 +238,20 @@ impl Refinement {
 
     /// The refinement from stage `first` (whose transform `r` is, with the
     /// answers `seeds` if known) through the stages up to dimension
-    /// `last_dim`; when `screening`, from the first `screening_points` of
+    /// `last_dim`; when screening, from the first `screening` points of
     /// Y's subsample against X's subsample.
     fn refine(
         &self,
         mut r: Vec<f64>,
         first: usize,
         last_dim: usize,
-        screening: bool,
+        screening: Option<usize>,
         seeds: Option<&[u32]>,
     ) -> Refined {
-        let points = if screening {
-            self.screening.points
-        } else {
-            usize::MAX
-        };
+        let points = screening.unwrap_or(usize::MAX);
         let nearest_of = |stage: &Stage, r: &[f64], seeds: Option<&[u32]>| -> Vec<(u32, f64)> {
             let moved = em::transform(r, stage.dim, stage.y_queries(points));
-            let Some(sub_tree) = stage.sub_tree.as_ref().filter(|_| screening) else {
+            let Some(sub_tree) = stage.sub_tree.as_ref().filter(|_| screening.is_some()) else {
                 return self.nearest_in(stage, &moved, seeds, Asker::Round);
             };
             let mut found = sub_tree.nearest_batch(&moved);

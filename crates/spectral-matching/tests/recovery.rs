@@ -39,6 +39,8 @@ fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
         let unscreened = SmParams {
             screening: false,
             finalists: 4,
+            candidates: 16,
+            new_order_finalist: false,
             ..SmParams::default()
         };
         // SM as it was before 48 dimensions: 16, every search by kd-tree.
@@ -46,6 +48,15 @@ fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
             refine_k: 16,
             compare_k: None,
             search: NearestSearch::KdTree,
+            candidates: 16,
+            prescreened: 16,
+            new_order_finalist: false,
+            ..SmParams::default()
+        };
+        // Every trial screened on all points, the best two the finalists.
+        let unprescreened = SmParams {
+            prescreened: spectral_matching::CANDIDATES,
+            new_order_finalist: false,
             ..SmParams::default()
         };
         for m in [
@@ -53,6 +64,7 @@ fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
             SpectralMatcher::sm2(SmParams::default()).unwrap(),
             SpectralMatcher::sm1(unscreened).unwrap(),
             SpectralMatcher::sm1(sixteen).unwrap(),
+            SpectralMatcher::sm2(unprescreened).unwrap(),
         ] {
             let corr = m.correspond(&sx, &sy).unwrap();
             let map = corr.vertex_map(&x).unwrap();
@@ -162,6 +174,25 @@ fn bad_parameters_are_named() {
                 ..defaults()
             }),
             "finalists"
+        );
+    }
+    // The prescreening passes on at least the finalists.
+    for prescreened in [0, 1, 257] {
+        assert_eq!(
+            refused(SmParams {
+                prescreened,
+                ..defaults()
+            }),
+            "prescreened"
+        );
+    }
+    for prescreen_points in [15, spectral_matching::SAMPLE_POINTS + 1] {
+        assert_eq!(
+            refused(SmParams {
+                prescreen_points,
+                ..defaults()
+            }),
+            "prescreen_points"
         );
     }
 }
