@@ -7,6 +7,7 @@ use crate::sweep::{Method, Settings, Silent, Sweep};
 use crate::{BenchError, EvalSamples, Result, Status};
 use dataset::{Class, Dataset, PairKey};
 use mesh_core::Matcher;
+use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -36,6 +37,17 @@ pub fn isometry_keys() -> Vec<PairKey> {
                 strength,
             })
         })
+        .collect()
+}
+
+/// The ground truth of the ten isometry pairs of the SHREC'10 directory
+/// `shrec10`, by pair stem (`0002.isometry.1`): for oracles and diagnostics
+/// that read the truth beside a method's map.
+pub fn isometry_labels(shrec10: &Path) -> Result<HashMap<String, Vec<u32>>> {
+    let data = Dataset::open(shrec10)?;
+    isometry_keys()
+        .into_iter()
+        .map(|key| Ok((key.stem(), data.load(&key)?.labels)))
         .collect()
 }
 

@@ -11,7 +11,6 @@
 #![allow(clippy::unwrap_used)] // an example: a failure ends it
 
 use benchmark::EvalSamples;
-use dataset::{Class, Dataset, PairKey};
 use faer::Mat;
 use fmap_matching::{FmMatcher, FmParams, precise, rows_of, zoomout};
 use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape};
@@ -69,18 +68,7 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let dir = std::path::PathBuf::from(args.next().expect("usage: oracle SHREC10_DIR [K]"));
     let k: usize = args.next().map_or(100, |s| s.parse().unwrap());
-    let d = Dataset::open(&dir).unwrap();
-    let mut labels = HashMap::new();
-    for shape in [2u16, 3] {
-        for strength in 1..=5 {
-            let pair = PairKey {
-                shape,
-                class: Class::Isometry,
-                strength,
-            };
-            labels.insert(pair.stem(), d.load(&pair).unwrap().labels);
-        }
-    }
+    let labels = benchmark::real::isometry_labels(&dir).unwrap();
     let rings: usize = args.next().map_or(2, |s| s.parse().unwrap());
     let params = FmParams {
         k_max: k,
