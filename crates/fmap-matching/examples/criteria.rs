@@ -9,9 +9,12 @@
 //!
 //! With `paths` after the directory, fm's steps started from the truth
 //! instead: the true map settled by the dense rounds at the full size
-//! (1, 6 and 20 rounds at most), and the true `C` at 20 and at 120 (its
-//! pull-back) put where fm's own start and fm's subsample ZoomOut hand
-//! over, then fm's path on from there.
+//! (1, 6 and 20 rounds at most); the true `C` (its pull-back) at 20,
+//! where fm's fitted start is, at 60 and at 120, grown on the subsamples
+//! by ZoomOut steps of 4 (and of 1 from 20) up to where fm hands over to
+//! the whole meshes, then fm's dense rounds; and the true map at the
+//! hand-over size on the whole meshes, its dense rounds there and grown
+//! on as fm grows them.
 //!
 //!     cargo run --release -p fmap-matching --example criteria -- ../shared/data/shrec10 [paths]
 
@@ -144,16 +147,19 @@ fn paths(dir: &std::path::Path, labels: &HashMap<String, Vec<u32>>) {
         ("settled 6", FromTruth::Settled(6)),
         ("settled 20", FromTruth::Settled(20)),
         (
-            "true C at 20, fm's path",
+            "true C at 20, by 4",
             FromTruth::Zoomed { size: 20, step: 4 },
         ),
-        ("the same, by 1", FromTruth::Zoomed { size: 20, step: 1 }),
         (
-            "true C at 60, fm's path",
+            "true C at 20, by 1",
+            FromTruth::Zoomed { size: 20, step: 1 },
+        ),
+        (
+            "true C at 60, by 4",
             FromTruth::Zoomed { size: 60, step: 4 },
         ),
         (
-            "true C at 120, fm's path",
+            "true C at 120, by 4",
             FromTruth::Zoomed { size: 120, step: 4 },
         ),
         ("true C at 120, grown", FromTruth::Grown),

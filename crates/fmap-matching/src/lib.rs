@@ -57,7 +57,7 @@
 //! 5. ZoomOut ([`zoomout`]) on 2000-point farthest-point subsamples: each
 //!    point of Y to the point of X whose embedding carried by `C^T` is nearest
 //!    its own (searched in f32, the nearest few checked in f64), `C`
-//!    again by least squares at a size grown by 4, up to `K`
+//!    again by least squares at a size grown by 2, up to `K`
 //!    or 120, whichever is smaller (`subsample_k_max`).
 //! 6. Dense map ([`dense`], [`rounds`]): every vertex of Y to its nearest neighbour in
 //!    the carried embedding at size `K`, searched within half a wavelength

@@ -21,7 +21,7 @@ pub struct FmParams {
     pub vertices_per_eigenfunction: usize,
     /// Size of the map fitted from descriptors (default 20).
     pub k_init: usize,
-    /// Growth of the map per ZoomOut step (default 4).
+    /// Growth of the map per ZoomOut step on the subsamples (default 2).
     pub step: usize,
     /// Wave kernel signature energies (default 100; every `descriptor_step`-th
     /// is used).
@@ -206,7 +206,7 @@ impl Default for FmParams {
             k_base: 100,
             vertices_per_eigenfunction: 64,
             k_init: 20,
-            step: 4,
+            step: 2,
             energies: 100,
             descriptor_k: 100,
             descriptor_step: 5,
