@@ -9,8 +9,10 @@
 //! the whole meshes from 120 by 20) and, beside them in the same run, fm
 //! with a basis of 100 at every size (`k100`, the defaults before the basis
 //! grew with the mesh; `docs/results.md`), and fm without the reflected
-//! parts' test and mending (`unmended`), and fm with the start chosen at
-//! `select_size` alone (`one-path`, fm before its three paths).
+//! parts' test and mending (`unmended`), fm with the start chosen at
+//! `select_size` alone (`one-path`, fm before its three paths), and fm
+//! with its subsample ZoomOut growing by 4 (`step4`, fm before it grew by
+//! 2).
 //!
 //! `search-2000x100/*`: one ZoomOut map step's nearest-neighbour search
 //! on 2,000 points of 100 coordinates, in `f64` (`nearest_rows`) and in
@@ -34,7 +36,12 @@ fn bench(c: &mut Criterion) {
         select_paths: 1,
         ..FmParams::default()
     };
+    let step4 = FmParams {
+        step: 4,
+        ..FmParams::default()
+    };
     let fm = FmMatcher::new(FmParams::default()).unwrap();
+    let step4 = FmMatcher::new(step4).unwrap();
     let one_path = FmMatcher::new(one_path).unwrap();
     let k100 = FmMatcher::new(k100).unwrap();
     let unmended = FmMatcher::new(unmended).unwrap();
@@ -43,6 +50,7 @@ fn bench(c: &mut Criterion) {
         ("k100", &k100 as &dyn mesh_core::Matcher),
         ("unmended", &unmended as &dyn mesh_core::Matcher),
         ("one-path", &one_path as &dyn mesh_core::Matcher),
+        ("step4", &step4 as &dyn mesh_core::Matcher),
     ];
     test_kit::bench::time_matchers(c, env!("CARGO_MANIFEST_DIR"), &[2, 3], &matchers);
     // The biped of version 1 at 25,000 vertices requested (31,970 made):
