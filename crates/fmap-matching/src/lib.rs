@@ -38,7 +38,7 @@
 //!    start is refined alone, so a map cannot mix the two orientations.
 //!    Each is grown to sizes 40, 30 and 20 (`select_paths`); the start of
 //!    lowest spectral energy at each size goes on from there (a start
-//!    chosen at two sizes of the grid `20, 24, ...` once), through the
+//!    chosen at two sizes of the grid `20, 22, ...` once), through the
 //!    steps below, to a dense map. Of those maps the one of least
 //!    geodesic distortion on 128 spread points of Y ([`distortion`]) is
 //!    the result, the one from size 40 unless another is 4% less
