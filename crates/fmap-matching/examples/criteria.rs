@@ -31,69 +31,31 @@ use std::sync::Arc;
 /// Y's subsample points the distortion is read on.
 const PROBE: usize = 256;
 
-/// fm, its map returned with both criteria of its map and of the truth as
-/// diagnostics.
-struct Criteria {
-    fm: FmMatcher,
-    labels: HashMap<String, Vec<u32>>,
-}
-
-impl Matcher for Criteria {
-    fn name(&self) -> &str {
-        "fm-criteria"
-    }
-
-    fn density(&self) -> Density {
-        Density::Dense
-    }
-
-    fn prepare(&self, shape: &Shape) -> Result<(), MatchError> {
-        self.fm.prepare(shape)
-    }
-
-    fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
-        let out = self.fm.correspond(null, target)?;
-        let fm_map: Vec<u32> = out
-            .pairs
-            .iter()
-            .map(|(_, x)| x.nearest_vertex(null.mesh()).0)
-            .collect();
-        let truth = &self.labels[target.name()];
-        let (x, y) = (self.fm.prepared(null)?, self.fm.prepared(target)?);
-        let rounds = Rounds::new(&x, &y);
-        let residual = |t: &[u32]| rounds.residual(t, &rounds.pull_back(t, rounds.size()));
-        let probe = &y.sample[..PROBE.min(y.sample.len())];
-        let images = [&fm_map, truth].map(|t| probe.iter().map(|&v| t[v as usize]).collect());
-        let distortions = distortion::of_maps(null, target, probe, &images)?;
-        Ok(out
-            .with_diagnostic("residual_fm", residual(&fm_map))
-            .with_diagnostic("residual_truth", residual(truth))
-            .with_diagnostic("distortion_fm", distortions[0])
-            .with_diagnostic("distortion_truth", distortions[1]))
-    }
-}
-
-/// fm's steps from the truth.
+/// What a probe runs on each pair.
 #[derive(Clone, Copy)]
-enum FromTruth {
+enum Run {
+    /// fm, its map returned with both criteria of its map and of the
+    /// truth as diagnostics.
+    Criteria,
     /// The true map, then at most this many dense rounds at the full size.
     Settled(usize),
     /// The true `C` at this size on the subsamples, fm's ZoomOut (growing
     /// by `step`) and dense rounds on from it.
     Zoomed { size: usize, step: usize },
-    /// The true `C` at the subsample's last size on the whole meshes, the
-    /// dense rounds there and grown on as fm grows them.
+    /// The true `C` at the hand-over size on the whole meshes, the dense
+    /// rounds there and grown on as fm grows them.
     Grown,
 }
 
-struct Started {
+/// fm's steps, or fm's criteria, beside the ground truth.
+struct Probe {
     fm: FmMatcher,
-    labels: HashMap<String, Vec<u32>>,
-    start: FromTruth,
+    labels: Arc<HashMap<String, Vec<u32>>>,
+    run: Run,
     name: String,
 }
 
-impl Matcher for Started {
+impl Matcher for Probe {
     fn name(&self) -> &str {
         &self.name
     }
@@ -107,20 +69,17 @@ impl Matcher for Started {
     }
 
     fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
-        let truth = self.labels[target.name()].clone();
+        let truth = &self.labels[target.name()];
         let p = self.fm.params();
         let (x, y) = (self.fm.prepared(null)?, self.fm.prepared(target)?);
         let rounds = Rounds::new(&x, &y);
-        // Where the subsample's ZoomOut hands over to the whole meshes.
-        let handover = match p.subsample_k_max {
-            0 => rounds.size(),
-            k => k.min(rounds.size()),
-        };
-        let map = match self.start {
-            FromTruth::Settled(n) => rounds.settle(truth, n).0,
-            FromTruth::Zoomed { size, step } => {
+        let handover = p.handover_size(rounds.size());
+        let map = match self.run {
+            Run::Criteria => return self.criteria(null, target, truth, &rounds, &y.sample),
+            Run::Settled(n) => rounds.settle(truth.clone(), n).0,
+            Run::Zoomed { size, step } => {
                 let (px, py) = (x.phi_sample.as_ref(), y.phi_sample.as_ref());
-                let it = zoomout::Iterate::start(px, py, &rounds.pull_back(&truth, size))
+                let it = zoomout::Iterate::start(px, py, &rounds.pull_back(truth, size))
                     .grow(px, py, handover, step)?;
                 let refinement = Refinement::new(null, target, &x, &y, p)?;
                 let estimate = MapEstimate {
@@ -129,9 +88,9 @@ impl Matcher for Started {
                 };
                 refinement.run(&estimate)?.map
             }
-            FromTruth::Grown => {
-                let c = rounds.pull_back(&truth, handover);
-                let first = rounds.first_size(truth, c, p);
+            Run::Grown => {
+                let c = rounds.pull_back(truth, handover);
+                let first = rounds.first_size(truth.clone(), c, p);
                 rounds.grow_on(first, p).map
             }
         };
@@ -139,38 +98,56 @@ impl Matcher for Started {
     }
 }
 
+impl Probe {
+    /// fm's map, with the residual and the distortion (on the first
+    /// `PROBE` of Y's subsample points `sample`) of it and of `truth`.
+    fn criteria(
+        &self,
+        null: &Shape,
+        target: &Shape,
+        truth: &[u32],
+        rounds: &Rounds<'_>,
+        sample: &[u32],
+    ) -> Result<Correspondence, MatchError> {
+        let out = self.fm.correspond(null, target)?;
+        let fm_map: Vec<u32> = out
+            .pairs
+            .iter()
+            .map(|(_, x)| x.nearest_vertex(null.mesh()).0)
+            .collect();
+        let residual = |t: &[u32]| rounds.residual(t, &rounds.pull_back(t, rounds.size()));
+        let probe = &sample[..PROBE.min(sample.len())];
+        let images =
+            [fm_map.as_slice(), truth].map(|t| probe.iter().map(|&v| t[v as usize]).collect());
+        let distortions = distortion::of_maps(null, target, probe, &images)?;
+        Ok(out
+            .with_diagnostic("residual_fm", residual(&fm_map))
+            .with_diagnostic("residual_truth", residual(truth))
+            .with_diagnostic("distortion_fm", distortions[0])
+            .with_diagnostic("distortion_truth", distortions[1]))
+    }
+}
+
 /// The truth through fm's steps, one column per start.
-fn paths(dir: &std::path::Path, labels: &HashMap<String, Vec<u32>>) {
+fn paths(dir: &std::path::Path, labels: &Arc<HashMap<String, Vec<u32>>>) {
     let fm = FmMatcher::new(FmParams::default()).unwrap();
     let starts = [
-        ("settled 1", FromTruth::Settled(1)),
-        ("settled 6", FromTruth::Settled(6)),
-        ("settled 20", FromTruth::Settled(20)),
-        (
-            "true C at 20, by 4",
-            FromTruth::Zoomed { size: 20, step: 4 },
-        ),
-        (
-            "true C at 20, by 1",
-            FromTruth::Zoomed { size: 20, step: 1 },
-        ),
-        (
-            "true C at 60, by 4",
-            FromTruth::Zoomed { size: 60, step: 4 },
-        ),
-        (
-            "true C at 120, by 4",
-            FromTruth::Zoomed { size: 120, step: 4 },
-        ),
-        ("true C at 120, grown", FromTruth::Grown),
+        ("settled 1", Run::Settled(1)),
+        ("settled 6", Run::Settled(6)),
+        ("settled 20", Run::Settled(20)),
+        ("true C at 20, by 4", Run::Zoomed { size: 20, step: 4 }),
+        ("true C at 20, by 1", Run::Zoomed { size: 20, step: 1 }),
+        ("true C at 60, by 4", Run::Zoomed { size: 60, step: 4 }),
+        ("true C at 120, by 4", Run::Zoomed { size: 120, step: 4 }),
+        ("true map at 120, grown", Run::Grown),
     ];
     let methods: Vec<Arc<dyn Matcher>> = starts
         .iter()
-        .map(|&(name, start)| {
-            Arc::new(Started {
+        .map(|&(name, run)| {
+            Arc::new(Probe {
                 fm: fm.clone(),
                 labels: labels.clone(),
-                start,
+                run,
                 name: name.to_string(),
             }) as Arc<dyn Matcher>
         })
@@ -189,14 +166,16 @@ fn paths(dir: &std::path::Path, labels: &HashMap<String, Vec<u32>>) {
 fn main() {
     let mut args = std::env::args().skip(1);
     let dir = std::path::PathBuf::from(args.next().expect("usage: criteria SHREC10_DIR [paths]"));
-    let labels = benchmark::real::isometry_labels(&dir).unwrap();
+    let labels = Arc::new(benchmark::real::isometry_labels(&dir).unwrap());
     if args.next().as_deref() == Some("paths") {
         paths(&dir, &labels);
         return;
     }
-    let method: Arc<dyn Matcher> = Arc::new(Criteria {
+    let method: Arc<dyn Matcher> = Arc::new(Probe {
         fm: FmMatcher::new(FmParams::default()).unwrap(),
         labels,
+        run: Run::Criteria,
+        name: "fm-criteria".to_string(),
     });
     let scores =
         benchmark::real::isometry_pairs(&dir, &[method], EvalSamples::All, |_, _| false).unwrap();

@@ -324,11 +324,7 @@ impl FmMatcher {
                 Ok(zoomout::Iterate::start(px, py, &c0))
             })
             .collect::<Result<Vec<_>, MatchError>>()?;
-        let zoom_to = if p.subsample_k_max == 0 {
-            k
-        } else {
-            p.subsample_k_max.clamp(select, k)
-        };
+        let zoom_to = p.handover_size(k);
         // At each comparison size, from `select_size` down, the start of
         // lowest energy there (the earlier of equals), grown on to the end
         // along its own sizes. A start chosen at two sizes of the grid
