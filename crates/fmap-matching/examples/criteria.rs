@@ -73,7 +73,7 @@ impl Matcher for Probe {
         let p = self.fm.params();
         let (x, y) = (self.fm.prepared(null)?, self.fm.prepared(target)?);
         let rounds = Rounds::new(&x, &y);
-        let handover = p.handover_size(rounds.size());
+        let handover = zoomout::handover_size(p, rounds.size());
         let map = match self.run {
             Run::Criteria => return self.criteria(null, target, truth, &rounds, &y.sample),
             Run::Settled(n) => rounds.settle(truth.clone(), n).0,

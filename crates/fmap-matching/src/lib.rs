@@ -324,7 +324,7 @@ impl FmMatcher {
                 Ok(zoomout::Iterate::start(px, py, &c0))
             })
             .collect::<Result<Vec<_>, MatchError>>()?;
-        let zoom_to = p.handover_size(k);
+        let zoom_to = zoomout::handover_size(p, k);
         // At each comparison size, from `select_size` down, the start of
         // lowest energy there (the earlier of equals), grown on to the end
         // along its own sizes. A start chosen at two sizes of the grid

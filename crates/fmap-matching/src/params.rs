@@ -260,19 +260,6 @@ impl FmParams {
         crate::PreparedKey::of(self).basis_size(n)
     }
 
-    /// The size at which the subsamples' ZoomOut hands over to the whole
-    /// meshes' dense rounds, for a pair working with `k` eigenfunctions:
-    /// `subsample_k_max` (all `k` for 0), never below the size the starts
-    /// are compared at (`select_size`).
-    pub fn handover_size(&self, k: usize) -> usize {
-        let select = self.select_size.clamp(self.k_init, k);
-        if self.subsample_k_max == 0 {
-            k
-        } else {
-            self.subsample_k_max.clamp(select, k)
-        }
-    }
-
     /// Check every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), MatchError> {
         MatchError::check_range("k_init", self.k_init, 2..=40)?;

@@ -20,6 +20,7 @@
 //! left a median error of 7.0 units (7.5 mean edges), 18% of the vertices
 //! nearer their mirror image.
 
+use crate::FmParams;
 use crate::dense::SearchScalar;
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};
@@ -187,6 +188,19 @@ pub fn c_from(
         })?;
     llt.solve_in_place(&mut rhs);
     Ok(rhs.transpose().to_owned())
+}
+
+/// The size at which the subsamples' ZoomOut hands over to the whole
+/// meshes' dense rounds, for a pair working with `k` eigenfunctions:
+/// `p.subsample_k_max` (all `k` for 0), never below the size the starts
+/// are compared at (`select_size`).
+pub fn handover_size(p: &FmParams, k: usize) -> usize {
+    let select = p.select_size.clamp(p.k_init, k);
+    if p.subsample_k_max == 0 {
+        k
+    } else {
+        p.subsample_k_max.clamp(select, k)
+    }
 }
 
 /// A ZoomOut iterate: `C` at its current size and the map it gives.
