@@ -16,24 +16,37 @@ use std::time::Duration;
 /// Names of every registered method, in table order.
 pub const NAMES: [&str; 6] = ["sm1", "sm2", "lb1", "lb2", "gmds", "fm"];
 
-/// Diagnostic methods that fail on purpose (an error, a panic), to check that
-/// a sweep records a failure and goes on; never part of `--all-methods`.
-pub const DIAGNOSTIC: [&str; 2] = ["x-fail", "x-panic"];
+/// Diagnostic methods that fail on purpose (an error, a panic) or spin on
+/// both cores until their run is stopped, to check that a sweep records a
+/// failure and goes on and that a stopped run frees its cores; never part
+/// of `--all-methods`.
+pub const DIAGNOSTIC: [&str; 3] = ["x-fail", "x-panic", "x-spin"];
 
 /// Extra time an external method's thread is given beyond its own time-out,
 /// for writing its meshes and reading its map: the program is killed at its
 /// time-out, so the record says so rather than the sweep giving up on it.
 const EXTERNAL_GRACE: Duration = Duration::from_secs(30);
 
-/// A method that fails on every pair: with the error of a method whose
-/// output has no pairs, or by panicking.
+/// What a diagnostic method does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Diagnostic {
+    Fail,
+    Panic,
+    Spin,
+}
+
+/// A diagnostic method ([`DIAGNOSTIC`]).
 struct Failing {
-    panic: bool,
+    does: Diagnostic,
 }
 
 impl Matcher for Failing {
     fn name(&self) -> &str {
-        if self.panic { "x-panic" } else { "x-fail" }
+        match self.does {
+            Diagnostic::Fail => "x-fail",
+            Diagnostic::Panic => "x-panic",
+            Diagnostic::Spin => "x-spin",
+        }
     }
 
     fn density(&self) -> mesh_core::Density {
@@ -44,13 +57,26 @@ impl Matcher for Failing {
         &self,
         _null: &mesh_core::Shape,
         _target: &mesh_core::Shape,
+        cancel: &mesh_core::Cancel,
     ) -> std::result::Result<mesh_core::Correspondence, mesh_core::MatchError> {
-        if self.panic {
-            panic!("x-panic panics on purpose");
+        match self.does {
+            Diagnostic::Panic => panic!("x-panic panics on purpose"),
+            Diagnostic::Fail => Err(mesh_core::MatchError::InvalidOutput {
+                defect: mesh_core::OutputDefect::NoPairs,
+            }),
+            Diagnostic::Spin => loop {
+                // Every core busy, each checking the run's stop condition
+                // as a method's inner loop does.
+                rayon::broadcast(|_| {
+                    let mut x = 1u64;
+                    for _ in 0..1_000_000 {
+                        x = x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+                    }
+                    std::hint::black_box(x);
+                });
+                cancel.check()?;
+            },
         }
-        Err(mesh_core::MatchError::InvalidOutput {
-            defect: mesh_core::OutputDefect::NoPairs,
-        })
     }
 }
 
@@ -124,12 +150,15 @@ fn with_params(name: &str, params: &toml::Table) -> Result<Built> {
         "lb2" => Built::from(name, params, LbMatcher::lb2)?,
         "gmds" => Built::from(name, params, gmds::GmdsMatcher::new)?,
         "fm" => Built::from(name, params, fmap_matching::FmMatcher::new)?,
-        "x-fail" | "x-panic" => {
+        "x-fail" | "x-panic" | "x-spin" => {
             no_params()?;
+            let does = match name {
+                "x-fail" => Diagnostic::Fail,
+                "x-panic" => Diagnostic::Panic,
+                _ => Diagnostic::Spin,
+            };
             Built {
-                matcher: Box::new(Failing {
-                    panic: name == "x-panic",
-                }),
+                matcher: Box::new(Failing { does }),
                 params: name.to_string(),
             }
         }
@@ -278,7 +307,7 @@ pub fn run(a: &MatchArgs) -> Result<Option<serde_json::Value>> {
     let start = std::time::Instant::now();
     m.prepare(&sx)?;
     let prepared = start.elapsed().as_secs_f64();
-    let c = m.correspond(&sx, &sy)?;
+    let c = m.correspond(&sx, &sy, &mesh_core::Cancel::never())?;
     let total = start.elapsed().as_secs_f64();
     benchmark::mapfile::save_correspondence(&c, out.given.as_path())?;
     if out.kind == mesh_core::io::OutputKind::Stdout {

@@ -5,6 +5,7 @@
 use crate::methods::{DIAGNOSTIC, NAMES, unknown};
 use anyhow::{Context, Result, anyhow, bail};
 use benchmark::external::ExternalSpec;
+use benchmark::names::MethodName;
 use std::path::{Path, PathBuf};
 
 /// One `[[method]]` of a methods file.
@@ -25,17 +26,7 @@ pub(crate) enum FileMethod {
 #[derive(Debug)]
 pub struct MethodsFile {
     pub(crate) path: PathBuf,
-    methods: Vec<(String, FileMethod)>,
-}
-
-/// Whether `name` can name records and a directory.
-fn valid_name(name: &str) -> bool {
-    !name.is_empty()
-        && name.len() <= 64
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
-        && !name.starts_with('.')
+    methods: Vec<(MethodName, FileMethod)>,
 }
 
 impl MethodsFile {
@@ -66,7 +57,7 @@ impl MethodsFile {
             Some(toml::Value::Array(a)) => a.clone(),
             Some(_) => bail!("{file}: `method` must be an array of tables (`[[method]]`)"),
         };
-        let mut methods: Vec<(String, FileMethod)> = Vec::new();
+        let mut methods: Vec<(MethodName, FileMethod)> = Vec::new();
         for (k, entry) in entries.into_iter().enumerate() {
             let toml::Value::Table(mut t) = entry else {
                 bail!("{file}: method {}: not a table", k + 1);
@@ -76,15 +67,23 @@ impl MethodsFile {
                 Some(_) => bail!("{file}: method {}: `name` must be a string", k + 1),
                 None => bail!("{file}: method {}: no `name`", k + 1),
             };
+            let name =
+                MethodName::new(&name).map_err(|e| anyhow!("{file}: method {}: {e}", k + 1))?;
             let at = format!("{file}: method `{name}`");
-            if !valid_name(&name) {
-                bail!("{at}: a name is letters, digits, `-`, `_` and `.`");
+            if let Some(builtin) = NAMES
+                .iter()
+                .chain(DIAGNOSTIC.iter())
+                .find(|b| name.collides(b))
+            {
+                bail!("{at}: the name of a built-in method (`{builtin}`)");
             }
-            if NAMES.contains(&name.as_str()) || DIAGNOSTIC.contains(&name.as_str()) {
-                bail!("{at}: the name of a built-in method");
-            }
-            if methods.iter().any(|(n, _)| *n == name) {
-                bail!("{at}: named twice");
+            if let Some((other, _)) = methods.iter().find(|(n, _)| name.collides(n)) {
+                if *other == name {
+                    bail!("{at}: named twice");
+                }
+                bail!(
+                    "{at}: differs from `{other}` only in case (one folder on a case-insensitive file system)"
+                );
             }
             let method = match (t.contains_key("builtin"), t.contains_key("command")) {
                 (true, true) => bail!("{at}: give `builtin` or `command`, not both"),
@@ -133,6 +132,9 @@ impl MethodsFile {
     }
 
     pub(crate) fn get(&self, name: &str) -> Option<&FileMethod> {
-        self.methods.iter().find(|(n, _)| n == name).map(|(_, m)| m)
+        self.methods
+            .iter()
+            .find(|(n, _)| n.as_str() == name)
+            .map(|(_, m)| m)
     }
 }

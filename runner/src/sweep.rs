@@ -10,6 +10,7 @@ use crate::methods::Catalog;
 use anyhow::{Context, Result, bail};
 use benchmark::EvalSamples;
 use benchmark::mapfile::MapFormat;
+use benchmark::names::MethodName;
 use benchmark::precomputed::MapDirectory;
 use benchmark::sweep::{Method, Observer, Plan, RecordStore, Settings, Shard, Sweep, SweepLock};
 use benchmark::tables::{Measure, Record};
@@ -126,6 +127,12 @@ impl Observer for Progress {
 
     fn running(&self, method: &str, pair: &PairKey) {
         self.0.set_message(format!("{} {method}", pair.stem()));
+    }
+
+    fn unreadable(&self, count: usize, first: &benchmark::BenchError) {
+        self.0.suspend(|| {
+            note!("note: {count} record files cannot be read and are run again; the first: {first}")
+        });
     }
 
     fn recorded(&self, _record: &Record) {
@@ -253,9 +260,19 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
         let names = names.clone();
         sweep = sweep.skip(move |i, k| !shard.owns(&names[i], &k.stem()));
     }
+    let signals = Signals::register()?;
+    sweep = sweep.interrupt(signals.interrupt.clone());
     sweep.run(&progress)?;
     progress.0.finish_and_clear();
     let (tables, mut counts) = store.write_tables(&plan)?;
+    if let Some(code) = signals.exit_code() {
+        note!(
+            "interrupted: {} runs recorded in {}, the running ones stopped; run the same command with --resume to finish",
+            counts.ok + counts.failed + counts.timed_out,
+            a.out.display()
+        );
+        return Ok(code);
+    }
     if let Some(shard) = a.shard {
         // The shard's own runs (a shared directory holds the others' too).
         counts = shard_counts(&store, &plan, shard);
@@ -292,6 +309,55 @@ pub fn run(a: &SweepArgs) -> Result<u8> {
     }
     let faults = counts.failed + counts.timed_out + counts.unreadable + unusable_files;
     Ok(if a.strict && faults > 0 { 1 } else { 0 })
+}
+
+/// SIGINT (Ctrl-C) and SIGTERM (`timeout`, Slurm's `scancel`) to a sweep:
+/// the first sets `interrupt`, which stops the running methods (an
+/// external program's whole group killed, its directory removed) and
+/// every run not yet started; a second ends the process at once.
+struct Signals {
+    interrupt: Arc<std::sync::atomic::AtomicBool>,
+    terminated: Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl Signals {
+    fn register() -> Result<Self> {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        let interrupt = Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let terminated = Arc::new(std::sync::atomic::AtomicBool::new(false));
+        for signal in [SIGINT, SIGTERM] {
+            // Registered first, so it sees the flag as the earlier signal
+            // left it: the second signal exits.
+            signal_hook::flag::register_conditional_shutdown(
+                signal,
+                128 + signal,
+                interrupt.clone(),
+            )
+            .context("installing a signal handler")?;
+            signal_hook::flag::register(signal, interrupt.clone())
+                .context("installing a signal handler")?;
+        }
+        signal_hook::flag::register(SIGTERM, terminated.clone())
+            .context("installing a signal handler")?;
+        Ok(Self {
+            interrupt,
+            terminated,
+        })
+    }
+
+    /// The exit code of an interrupted sweep (a shell's 128 + signal), or
+    /// `None` if no signal came.
+    fn exit_code(&self) -> Option<u8> {
+        use std::sync::atomic::Ordering;
+        if !self.interrupt.load(Ordering::Relaxed) {
+            return None;
+        }
+        Some(if self.terminated.load(Ordering::Relaxed) {
+            143
+        } else {
+            130
+        })
+    }
 }
 
 /// Say that record files could not be read (they count as missing), and
@@ -388,9 +454,10 @@ pub struct ScoreArgs {
     /// `0002.isometry.3.map`); pairs without a file are counted as missing.
     #[arg(long)]
     maps: PathBuf,
-    /// The method name the records and tables carry.
+    /// The method name the records and tables carry (letters, digits,
+    /// `-`, `_`, `.`; at most 64).
     #[arg(long)]
-    name: String,
+    name: MethodName,
     /// Where records and tables go (default: `results-NAME`).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -412,7 +479,86 @@ pub struct ScoreArgs {
     /// No tables on the terminal; only the summary line.
     #[arg(long)]
     quiet: bool,
+    /// Replace records of the same name that a sweep (or a scoring of
+    /// other maps) made in `--out`, and a plan of another dataset.
+    #[arg(long)]
+    force: bool,
 }
+
+/// The plan of scoring `name` on `pairs` of `data` into `store`: the
+/// directory's own plan with the method and pairs added when it holds one
+/// of the same dataset; an error, unless `force`, when it holds one of
+/// another dataset, cannot be read, or holds records of `name` that were
+/// made otherwise than by scoring `params`' maps.
+fn score_plan(
+    store: &RecordStore,
+    name: &MethodName,
+    params: &str,
+    data: &str,
+    pairs: Vec<String>,
+    force: bool,
+) -> Result<Plan> {
+    let ours = Plan {
+        data: data.to_string(),
+        methods: vec![name.to_string()],
+        pairs,
+    };
+    if force || !store.dir().join("sweep.json").exists() {
+        return Ok(ours);
+    }
+    let mut plan = store.read_plan().context(
+        "the directory's plan cannot be read; score into another directory, or give --force",
+    )?;
+    if plan.data != ours.data {
+        bail!(
+            "{}: holds a sweep of {}, not of {}; score into another directory, or give --force",
+            store.dir().display(),
+            plan.data,
+            ours.data
+        );
+    }
+    if let Some(other) = plan
+        .methods
+        .iter()
+        .find(|m| name.collides(m) && *m != name.as_str())
+    {
+        bail!(
+            "{}: holds records of `{other}`, which differs from `{name}` only in case (one folder on a case-insensitive file system)",
+            store.dir().display()
+        );
+    }
+    for p in &plan.pairs {
+        let Ok(Some(record)) = store.read_checked(name, p) else {
+            continue;
+        };
+        let made = record.provenance.as_ref().map(|p| p.method.as_str());
+        if made != Some(params) {
+            let made_by = match made {
+                Some(m) if m.starts_with(SCORED) => "a scoring of other maps".to_string(),
+                Some(_) => "a sweep".to_string(),
+                None => "an older sweep (no provenance)".to_string(),
+            };
+            return Err(benchmark::BenchError::ScoreOverRecords {
+                dir: store.dir().to_path_buf(),
+                method: name.to_string(),
+                made_by,
+            }
+            .into());
+        }
+    }
+    if !plan.methods.iter().any(|m| m == name.as_str()) {
+        plan.methods.push(name.to_string());
+    }
+    for p in ours.pairs {
+        if !plan.pairs.contains(&p) {
+            plan.pairs.push(p);
+        }
+    }
+    Ok(plan)
+}
+
+/// How a record made by `runner score` names its method's parameters.
+const SCORED: &str = "runner score: maps in ";
 
 /// `runner score`: the maps of `--maps` scored like a method's runs.
 pub fn score(a: &ScoreArgs) -> Result<()> {
@@ -427,6 +573,13 @@ pub fn score(a: &ScoreArgs) -> Result<()> {
         bail!("{}: no pair in the dataset", a.data.display());
     }
     let maps = MapDirectory::new(&a.name, &a.maps, a.map_format);
+    let maps_dir = std::fs::canonicalize(&a.maps).unwrap_or_else(|_| a.maps.clone());
+    let params = format!(
+        "{SCORED}{}{}",
+        maps_dir.display(),
+        a.map_format
+            .map_or(String::new(), |f| format!(" as {}", f.name()))
+    );
     let stems: Vec<String> = keys.iter().map(|k| k.stem()).collect();
     // Files that name no pair of the dataset are reported, not scored.
     let strays = std::fs::read_dir(&a.maps)
@@ -442,15 +595,20 @@ pub fn score(a: &ScoreArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("results-{}", a.name)));
-    let plan = Plan {
-        data: a.data.display().to_string(),
-        methods: vec![a.name.clone()],
-        pairs: stems,
-    };
     let store = RecordStore::create(&out)?;
     let _lock = SweepLock::acquire(store.dir(), None)?;
+    let plan = score_plan(
+        &store,
+        &a.name,
+        &params,
+        &a.data.display().to_string(),
+        stems,
+        a.force,
+    )?;
     store.write_plan(&plan)?;
-    let methods = [Method::new(Arc::new(maps.clone()))];
+    let mut method = Method::new(Arc::new(maps.clone()));
+    method.params = params;
+    let methods = [method];
     let settings = Settings {
         eval_samples: a.eval_samples,
         geodesics: a.geodesics,
@@ -461,9 +619,9 @@ pub fn score(a: &ScoreArgs) -> Result<()> {
     for k in &keys {
         if !maps.has(&k.stem()) {
             for stale in [
-                store.record_path(&a.name, &k.stem()),
-                store.map_path(&a.name, &k.stem()),
-                store.errors_path(&a.name, &k.stem()),
+                store.record_path(&a.name, &k.stem())?,
+                store.map_path(&a.name, &k.stem())?,
+                store.errors_path(&a.name, &k.stem())?,
             ] {
                 let _ = std::fs::remove_file(stale);
             }

@@ -132,6 +132,29 @@ pub enum BenchError {
         /// What differs.
         difference: String,
     },
+    /// A run's file named from a method or pair name that cannot name one
+    /// (read from a results directory, or given).
+    #[error("{}: {source}", dir.display())]
+    BadRunFile {
+        /// The results directory.
+        dir: PathBuf,
+        /// What is wrong with the name.
+        source: crate::names::RunFileError,
+    },
+    /// `runner score` into a directory whose records of that method were
+    /// made otherwise (by a sweep, or from other maps).
+    #[error(
+        "{}: holds records of `{method}` made by {made_by}; score into another directory, or give --force to replace them",
+        dir.display()
+    )]
+    ScoreOverRecords {
+        /// The output directory.
+        dir: PathBuf,
+        /// The method's name.
+        method: String,
+        /// What made the records there.
+        made_by: String,
+    },
     /// Another sweep holds the output directory.
     #[error(
         "{}: another sweep is writing here ({holder}); wait for it to end, or remove {} if that process is gone",

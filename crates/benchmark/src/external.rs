@@ -15,13 +15,14 @@
 //! process's wall time.
 
 use crate::mapfile::{MapFormat, read_map_file};
-use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape};
+use mesh_core::{Cancel, Correspondence, Density, MatchError, Matcher, Shape};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// The mesh file format a program reads.
@@ -149,16 +150,10 @@ const STDERR_LINES: usize = 5;
 /// Characters of standard error kept at most.
 const STDERR_CHARS: usize = 600;
 
-/// The last lines of a file, on one line.
-fn last_lines(path: &Path) -> String {
-    let mut bytes = Vec::new();
-    if std::fs::File::open(path)
-        .and_then(|mut f| f.read_to_end(&mut bytes))
-        .is_err()
-    {
-        return String::new();
-    }
-    let text = String::from_utf8_lossy(&bytes);
+/// The last lines of a program's captured output, on one line (control
+/// characters escaped), with a note when its start was not kept.
+fn last_lines(output: &Captured) -> String {
+    let text = String::from_utf8_lossy(&output.tail);
     let lines: Vec<&str> = text
         .lines()
         .map(str::trim)
@@ -166,11 +161,82 @@ fn last_lines(path: &Path) -> String {
         .collect();
     let kept = lines[lines.len().saturating_sub(STDERR_LINES)..].join(" | ");
     let chars: Vec<char> = kept.chars().collect();
-    if chars.len() > STDERR_CHARS {
+    let kept = if chars.len() > STDERR_CHARS {
         let cut: String = chars[chars.len() - STDERR_CHARS..].iter().collect();
         format!("...{cut}")
     } else {
         kept
+    };
+    let kept = mesh_core::io::bounded(&kept, 4 * STDERR_CHARS);
+    if output.truncated() {
+        format!(
+            "{kept} ({} bytes written, the last {} kept)",
+            output.total,
+            output.tail.len()
+        )
+    } else {
+        kept
+    }
+}
+
+/// Bytes of each of a program's output streams kept (the last ones): a
+/// program that writes without end fills no disk and no memory.
+pub const CAPTURE_BYTES: usize = 1 << 20;
+
+/// What a program wrote to one stream: the last [`CAPTURE_BYTES`] and how
+/// much in all.
+#[derive(Clone, Debug, Default)]
+struct Captured {
+    tail: Vec<u8>,
+    total: u64,
+}
+
+impl Captured {
+    fn truncated(&self) -> bool {
+        self.total > self.tail.len() as u64
+    }
+}
+
+/// A stream of the program read in a thread of its own, keeping its end.
+struct Capture {
+    kept: Arc<Mutex<Captured>>,
+    done: std::sync::mpsc::Receiver<()>,
+}
+
+impl Capture {
+    fn start(mut stream: impl Read + Send + 'static) -> Self {
+        let kept = Arc::new(Mutex::new(Captured::default()));
+        let (tx, done) = std::sync::mpsc::channel();
+        let into = kept.clone();
+        std::thread::spawn(move || {
+            let mut buf = vec![0u8; 64 * 1024];
+            while let Ok(n) = stream.read(&mut buf) {
+                if n == 0 {
+                    break;
+                }
+                let mut k = into.lock().unwrap_or_else(|p| p.into_inner());
+                k.total += n as u64;
+                k.tail.extend_from_slice(&buf[..n]);
+                if k.tail.len() > 2 * CAPTURE_BYTES {
+                    let cut = k.tail.len() - CAPTURE_BYTES;
+                    k.tail.drain(..cut);
+                }
+            }
+            let _ = tx.send(());
+        });
+        Self { kept, done }
+    }
+
+    /// What was read: waits a little for the stream's end (a process that
+    /// left the group may hold it open; it is not waited for).
+    fn finish(self) -> Captured {
+        let _ = self.done.recv_timeout(Duration::from_millis(500));
+        let mut k = self.kept.lock().unwrap_or_else(|p| p.into_inner()).clone();
+        if k.tail.len() > CAPTURE_BYTES {
+            let cut = k.tail.len() - CAPTURE_BYTES;
+            k.tail.drain(..cut);
+        }
+        k
     }
 }
 
@@ -308,13 +374,12 @@ impl ExternalMatcher {
         dir: &Path,
         null: &Shape,
         target: &Shape,
+        cancel: &Cancel,
     ) -> Result<Correspondence, MatchError> {
         let ext = self.spec.format.extension();
         let x_path = dir.join(format!("null.{ext}"));
         let y_path = dir.join(format!("target.{ext}"));
         let out_path = dir.join("map.txt");
-        let stderr_path = dir.join("stderr.txt");
-        let stdout_path = dir.join("stdout.txt");
         mesh_core::io::write_mesh(null.mesh(), &x_path)?;
         mesh_core::io::write_mesh(target.mesh(), &y_path)?;
         let pair = [
@@ -333,13 +398,11 @@ impl ExternalMatcher {
             let path = path.to_path_buf();
             move |source| ExternalError::Workspace { path, source }
         };
-        let stderr = std::fs::File::create(&stderr_path).map_err(workspace(&stderr_path))?;
-        let stdout = std::fs::File::create(&stdout_path).map_err(workspace(&stdout_path))?;
         let mut cmd = Command::new(&program);
         cmd.args(&args[1..])
             .stdin(Stdio::null())
-            .stdout(stdout)
-            .stderr(stderr);
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped());
         for (k, v) in &self.spec.env {
             cmd.env(k, self.expand(v, &pair));
         }
@@ -352,14 +415,25 @@ impl ExternalMatcher {
             program: program.clone(),
             source,
         })?;
-        let status = wait_or_kill(&mut child, self.spec.timeout.map(Duration::from_secs_f64));
+        let stdout = child.stdout.take().map(Capture::start);
+        let stderr = child.stderr.take().map(Capture::start);
+        let status = wait_or_kill(
+            &mut child,
+            self.spec.timeout.map(Duration::from_secs_f64),
+            cancel,
+        );
         let wall = start.elapsed().as_secs_f64();
-        let Some(status) = status else {
-            return Err(MatchError::TimedOut {
-                seconds: self.spec.timeout.unwrap_or(wall),
-            });
+        let stdout = stdout.map(Capture::finish).unwrap_or_default();
+        let stderr = stderr.map(Capture::finish).unwrap_or_default();
+        let status = match status {
+            Waited::Exited(status) => status.map_err(workspace(dir))?,
+            Waited::TimedOut => {
+                return Err(MatchError::TimedOut {
+                    seconds: self.spec.timeout.unwrap_or(wall),
+                });
+            }
+            Waited::Stopped(why) => return Err(MatchError::Stopped(why)),
         };
-        let status = status.map_err(workspace(dir))?;
         if !status.success() {
             let how = match (
                 status.code(),
@@ -372,7 +446,7 @@ impl ExternalMatcher {
             return Err(ExternalError::Exit {
                 program,
                 status: how,
-                stderr: last_lines(&stderr_path),
+                stderr: last_lines(&stderr),
             }
             .into_match());
         }
@@ -380,7 +454,7 @@ impl ExternalMatcher {
             ExternalError::Map {
                 program: program.clone(),
                 reason,
-                stderr: last_lines(&stderr_path),
+                stderr: last_lines(&stderr),
             }
             .into_match()
         };
@@ -406,7 +480,13 @@ impl ExternalMatcher {
             (DeclaredDensity::Dense, Density::Dense) => {}
         }
         c.reported_seconds = Some(wall);
-        Ok(c.with_diagnostic("process_seconds", wall))
+        Ok(c.with_diagnostic("process_seconds", wall)
+            .with_diagnostic("stdout_bytes", stdout.total as f64)
+            .with_diagnostic("stderr_bytes", stderr.total as f64)
+            .with_diagnostic(
+                "output_truncated",
+                f64::from(u8::from(stdout.truncated() || stderr.truncated())),
+            ))
     }
 }
 
@@ -435,12 +515,21 @@ fn placeholders(text: &str) -> Vec<&str> {
     out
 }
 
-/// Wait for `child`; past `timeout`, kill its process group and return
-/// `None`. Whatever is left of the group after the leader exits is killed too.
-fn wait_or_kill(
-    child: &mut Child,
-    timeout: Option<Duration>,
-) -> Option<std::io::Result<std::process::ExitStatus>> {
+/// How waiting for a program ended.
+enum Waited {
+    /// It exited (or waiting failed).
+    Exited(std::io::Result<std::process::ExitStatus>),
+    /// Its own time-out passed; its group was killed.
+    TimedOut,
+    /// Its run was stopped (the sweep's time-out or interruption); its
+    /// group was killed.
+    Stopped(mesh_core::Stopped),
+}
+
+/// Wait for `child`; past `timeout`, or once `cancel` says stop, kill its
+/// process group. Whatever is left of the group after the leader exits is
+/// killed too.
+fn wait_or_kill(child: &mut Child, timeout: Option<Duration>, cancel: &Cancel) -> Waited {
     let start = Instant::now();
     let mut pause = Duration::from_millis(2);
     let group = nix::unistd::Pid::from_raw(child.id() as i32);
@@ -451,18 +540,23 @@ fn wait_or_kill(
         match child.try_wait() {
             Ok(Some(status)) => {
                 kill_group();
-                return Some(Ok(status));
+                return Waited::Exited(Ok(status));
             }
             Ok(None) => {}
             Err(e) => {
                 kill_group();
-                return Some(Err(e));
+                return Waited::Exited(Err(e));
             }
         }
         if timeout.is_some_and(|t| start.elapsed() >= t) {
             kill_group();
             let _ = child.wait();
-            return None;
+            return Waited::TimedOut;
+        }
+        if let Some(why) = cancel.stopped() {
+            kill_group();
+            let _ = child.wait();
+            return Waited::Stopped(why);
         }
         std::thread::sleep(pause);
         pause = (pause * 2).min(Duration::from_millis(50));
@@ -504,9 +598,14 @@ impl Matcher for ExternalMatcher {
         }
     }
 
-    fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+    fn correspond(
+        &self,
+        null: &Shape,
+        target: &Shape,
+        cancel: &mesh_core::Cancel,
+    ) -> Result<Correspondence, MatchError> {
         let dir = RunDir::new()?;
-        self.run_in(&dir.0, null, target)
+        self.run_in(&dir.0, null, target, cancel)
     }
 }
 
@@ -569,14 +668,27 @@ mod tests {
 
     #[test]
     fn last_lines_keeps_the_end_on_one_line() {
-        let dir = std::env::temp_dir().join(format!("ext-tail-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let f = dir.join("e.txt");
-        std::fs::write(&f, "1\n2\n\n3\n4\n5\n6\n7\n").unwrap();
-        assert_eq!(last_lines(&f), "3 | 4 | 5 | 6 | 7");
-        std::fs::write(&f, "x".repeat(1000)).unwrap();
-        assert_eq!(last_lines(&f).chars().count(), STDERR_CHARS + 3);
-        assert_eq!(last_lines(&dir.join("absent")), "");
-        std::fs::remove_dir_all(&dir).unwrap();
+        let captured = |text: &str| Captured {
+            tail: text.as_bytes().to_vec(),
+            total: text.len() as u64,
+        };
+        assert_eq!(
+            last_lines(&captured("1\n2\n\n3\n4\n5\n6\n7\n")),
+            "3 | 4 | 5 | 6 | 7"
+        );
+        assert_eq!(
+            last_lines(&captured(&"x".repeat(1000))).chars().count(),
+            STDERR_CHARS + 3
+        );
+        assert_eq!(last_lines(&Captured::default()), "");
+        // An output of which only the end was kept says so.
+        let cut = Captured {
+            tail: b"last words\n".to_vec(),
+            total: 680_000_000,
+        };
+        assert_eq!(
+            last_lines(&cut),
+            "last words (680000000 bytes written, the last 11 kept)"
+        );
     }
 }

@@ -24,6 +24,7 @@ pub mod external;
 pub mod fields;
 pub mod mapfile;
 pub mod measure;
+pub mod names;
 pub mod precomputed;
 pub mod real;
 pub mod sweep;

@@ -24,6 +24,7 @@
 //! ranges are checked against the meshes by [`Correspondence::validate`].
 
 use crate::error::{BenchError, Result};
+use mesh_core::io::excerpt;
 use mesh_core::{Correspondence, Density, FaceId, SurfacePoint, TriMesh, VertexId};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -77,9 +78,9 @@ const HEADER_KEY: &str = "map_format:";
 fn parse_index(t: &str, min: f64, what: &str) -> std::result::Result<u32, String> {
     let v: f64 = t
         .parse()
-        .map_err(|_| format!("expected {what}, found `{t}`"))?;
+        .map_err(|_| format!("expected {what}, found `{t}`", t = excerpt(t)))?;
     if !v.is_finite() || v.fract() != 0.0 || v < min || v > f64::from(u32::MAX) {
-        return Err(format!("`{t}` is not {what}"));
+        return Err(format!("`{t}` is not {what}", t = excerpt(t)));
     }
     Ok(v as u32)
 }
@@ -90,12 +91,15 @@ fn parse_bary<'a>(
 ) -> std::result::Result<[f64; 3], String> {
     let mut bary = [0.0; 3];
     for b in bary.iter_mut() {
-        let s = tokens
-            .next()
-            .ok_or_else(|| format!("`{after}` needs three barycentric coordinates"))?;
+        let s = tokens.next().ok_or_else(|| {
+            format!(
+                "`{after}` needs three barycentric coordinates",
+                after = excerpt(after)
+            )
+        })?;
         *b = s
             .parse()
-            .map_err(|_| format!("`{s}` is not a barycentric coordinate"))?;
+            .map_err(|_| format!("`{s}` is not a barycentric coordinate", s = excerpt(s)))?;
     }
     Ok(bary)
 }
@@ -110,7 +114,7 @@ fn parse_point<'a>(
     if let Some(face) = t.strip_prefix('f') {
         let f: u32 = face
             .parse()
-            .map_err(|_| format!("`{t}`: expected `f<face id>`"))?;
+            .map_err(|_| format!("`{t}`: expected `f<face id>`", t = excerpt(t)))?;
         if f == 0 {
             return Err("face ids are 1-based".into());
         }
@@ -122,7 +126,8 @@ fn parse_point<'a>(
     }
     if t.parse::<f64>().is_err() {
         return Err(format!(
-            "expected a vertex id or `f<face> b0 b1 b2`, found `{t}`"
+            "expected a vertex id or `f<face> b0 b1 b2`, found `{t}`",
+            t = excerpt(t)
         ));
     }
     let v = parse_index(t, 1.0, "a 1-based vertex id")?;
@@ -183,7 +188,10 @@ fn parse_line(format: Option<MapFormat>, line: &str) -> std::result::Result<Line
         }
     };
     if let Some(extra) = tokens.next() {
-        return Err(format!("unexpected `{extra}` at the end of the line"));
+        return Err(format!(
+            "unexpected `{extra}` at the end of the line",
+            extra = excerpt(extra)
+        ));
     }
     Ok(line)
 }
@@ -239,6 +247,19 @@ impl MapFile {
                     return Err(err(line, problem));
                 }
             }
+        }
+        if c.density == Density::Sparse
+            && let Some((first, again, vertex)) = c.repeated_point(y)
+        {
+            let line_of = |k: usize| self.lines.get(k).copied().unwrap_or(0);
+            return Err(err(
+                line_of(again),
+                format!(
+                    "vertex {} of Y again (first on line {}): a sparse map holds each point of Y at most once",
+                    vertex.0 + u32::from(!self.zero_based),
+                    line_of(first)
+                ),
+            ));
         }
         c.validate(y, x).map_err(|e| err(0, e.to_string()))
     }

@@ -47,7 +47,12 @@ impl Matcher for MapDirectory {
         Density::Dense
     }
 
-    fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+    fn correspond(
+        &self,
+        null: &Shape,
+        target: &Shape,
+        _cancel: &mesh_core::Cancel,
+    ) -> Result<Correspondence, MatchError> {
         let path = self.path(target.name());
         let map = read_map_file(&path, self.format).map_err(|e| MatchError::Method(Box::new(e)))?;
         map.check(target.mesh(), null.mesh())

@@ -92,7 +92,7 @@ proptest! {
     ) {
         let dir = std::env::temp_dir().join(format!("fuzz-records-{}", std::process::id()));
         let store = RecordStore::create(&dir).unwrap();
-        let path = store.record_path("sm1", "0001.noise.1");
+        let path = store.record_path("sm1", "0001.noise.1").unwrap();
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();
         std::fs::write(&path, &text).unwrap();
         match store.read_checked("sm1", "0001.noise.1") {

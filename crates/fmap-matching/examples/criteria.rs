@@ -68,7 +68,12 @@ impl Matcher for Probe {
         self.fm.prepare(shape)
     }
 
-    fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+    fn correspond(
+        &self,
+        null: &Shape,
+        target: &Shape,
+        _cancel: &mesh_core::Cancel,
+    ) -> Result<Correspondence, MatchError> {
         let truth = &self.labels[target.name()];
         let p = self.fm.params();
         let (x, y) = (self.fm.prepared(null)?, self.fm.prepared(target)?);
@@ -109,7 +114,9 @@ impl Probe {
         rounds: &Rounds<'_>,
         sample: &[u32],
     ) -> Result<Correspondence, MatchError> {
-        let out = self.fm.correspond(null, target)?;
+        let out = self
+            .fm
+            .correspond(null, target, &mesh_core::Cancel::never())?;
         let fm_map: Vec<u32> = out
             .pairs
             .iter()

@@ -32,6 +32,7 @@ fn main() {
             .correspond(
                 &Shape::new("null", x.clone()),
                 &Shape::new(pair.stem(), loaded.mesh.clone()),
+                &mesh_core::Cancel::never(),
             )
             .unwrap();
         let mut same = [0usize; 3];

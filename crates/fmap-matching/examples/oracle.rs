@@ -42,7 +42,12 @@ impl Matcher for Oracle {
         self.fm.prepare(shape)
     }
 
-    fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+    fn correspond(
+        &self,
+        null: &Shape,
+        target: &Shape,
+        _cancel: &mesh_core::Cancel,
+    ) -> Result<Correspondence, MatchError> {
         let gt = &self.labels[target.name()];
         let (x, y) = (self.fm.prepared(null)?, self.fm.prepared(target)?);
         let k = self.fm.params().k_max;

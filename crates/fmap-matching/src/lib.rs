@@ -377,17 +377,22 @@ impl Matcher for FmMatcher {
         self.prepared(shape).map(|_| ())
     }
 
-    fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+    fn correspond(
+        &self,
+        null: &Shape,
+        target: &Shape,
+        cancel: &mesh_core::Cancel,
+    ) -> Result<Correspondence, MatchError> {
         if self.params.cut_handles
-            && let Some(out) = self.without_handles(null, target)?
+            && let Some(out) = self.without_handles(null, target, cancel)?
         {
             return Ok(out);
         }
-        let (out, map) = self.correspond_once(null, target)?;
+        let (out, map) = self.correspond_once(null, target, cancel)?;
         if self.params.shortcut_ratio == 0.0 {
             return Ok(out);
         }
-        self.without_shortcuts(null, target, out, map)
+        self.without_shortcuts(null, target, out, map, cancel)
     }
 }
 
@@ -398,6 +403,7 @@ impl FmMatcher {
         &self,
         null: &Shape,
         target: &Shape,
+        cancel: &mesh_core::Cancel,
     ) -> Result<(Correspondence, Vec<u32>), MatchError> {
         let Denoised {
             smoothed,
@@ -407,7 +413,9 @@ impl FmMatcher {
             Some([x, y]) => (&**x, &**y),
             None => (null, target),
         };
+        cancel.check()?;
         let mut estimates = self.functional_maps(null, target)?;
+        cancel.check()?;
         let p = &self.params;
         let x = self.prepared(null)?;
         let y = self.prepared(target)?;
@@ -433,7 +441,10 @@ impl FmMatcher {
         // one grows on.
         let mut previews = estimates
             .iter()
-            .map(|estimate| refinement.preview(estimate))
+            .map(|estimate| {
+                cancel.check()?;
+                refinement.preview(estimate)
+            })
             .collect::<Result<Vec<_>, MatchError>>()?;
         let compare_previews = previews.len() > 1 && refinement.grows(&estimates[0]);
         let mut refined: Vec<refine::Refined> = Vec::new();
@@ -571,7 +582,9 @@ mod tests {
             m.prepared(&x).map(|p| p.spectral.phi.ncols()).ok(),
             Some(161)
         );
-        let c = m.correspond(&x, &y).unwrap_or_else(|e| panic!("{e}"));
+        let c = m
+            .correspond(&x, &y, &mesh_core::Cancel::never())
+            .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(c.pairs.len(), 162);
         assert_eq!(c.density, Density::Dense);
     }

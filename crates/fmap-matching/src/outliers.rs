@@ -139,7 +139,11 @@ mod tests {
         let (sphere, y) = spiky(&[5, 400, 1234, 2000], 6.0);
         let fm = crate::FmMatcher::new(crate::FmParams::default()).unwrap();
         let c = fm
-            .correspond(&Shape::new("x", sphere), &Shape::new("y", y))
+            .correspond(
+                &Shape::new("x", sphere),
+                &Shape::new("y", y),
+                &mesh_core::Cancel::never(),
+            )
             .unwrap();
         let get = |name: &str| {
             c.diagnostics

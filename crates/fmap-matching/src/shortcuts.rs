@@ -62,9 +62,10 @@ impl FmMatcher {
         &self,
         null: &Shape,
         target: &Shape,
+        cancel: &mesh_core::Cancel,
     ) -> Result<Option<Correspondence>, MatchError> {
         matched_without_extra_handles(null, target, |cut_y| {
-            Ok(self.correspond_once(null, cut_y)?.0)
+            Ok(self.correspond_once(null, cut_y, cancel)?.0)
         })
     }
 
@@ -77,6 +78,7 @@ impl FmMatcher {
         target: &Shape,
         out: Correspondence,
         map: Vec<u32>,
+        cancel: &mesh_core::Cancel,
     ) -> Result<Correspondence, MatchError> {
         let ratio = self.params().shortcut_ratio;
         let (topo_x, topo_y) = (null.topology()?, target.topology()?);
@@ -91,7 +93,7 @@ impl FmMatcher {
                 .with_diagnostic("shortcuts_cut", 0.0));
         };
         let cut_y = Shape::new(format!("{} without shortcuts", target.name()), cut_y);
-        let (cut_out, cut_map) = self.correspond_once(null, &cut_y)?;
+        let (cut_out, cut_map) = self.correspond_once(null, &cut_y, cancel)?;
         // Both maps judged on the shape without the shortcuts, where
         // geodesics are those of the shape before the weld.
         let y = self.prepared(&cut_y)?;

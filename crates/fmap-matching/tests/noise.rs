@@ -55,7 +55,9 @@ fn a_noisy_copy_is_smoothed_and_comes_back_near_its_truth() {
         smoothed.is_some(),
         "not smoothed (roughness ratio {ratio:.2})"
     );
-    let corr = fm.correspond(&sx, &sy).unwrap();
+    let corr = fm
+        .correspond(&sx, &sy, &mesh_core::Cancel::never())
+        .unwrap();
     corr.validate(sy.mesh(), sx.mesh()).unwrap();
     let diagnostic = |name: &str| corr.diagnostics.iter().find(|(n, _)| n == name).unwrap().1;
     assert_eq!(diagnostic("denoised_y"), 1.0);
@@ -66,7 +68,11 @@ fn a_noisy_copy_is_smoothed_and_comes_back_near_its_truth() {
         ..FmParams::default()
     })
     .unwrap()
-    .correspond(&sx, &Shape::new("y", sy.mesh().clone()))
+    .correspond(
+        &sx,
+        &Shape::new("y", sy.mesh().clone()),
+        &mesh_core::Cancel::never(),
+    )
     .unwrap();
     let without = mean_error(&built.null, &sym, &plain);
     eprintln!(

@@ -136,7 +136,7 @@ fn a_permuted_copy_maps_onto_its_vertices_exactly() {
         let (sx, sy) = (Shape::new("x", copy.x.clone()), Shape::new("y", copy.y));
         let corr = FmMatcher::new(precise(1))
             .unwrap()
-            .correspond(&sx, &sy)
+            .correspond(&sx, &sy, &mesh_core::Cancel::never())
             .unwrap();
         corr.validate(sy.mesh(), &copy.x).unwrap();
         let points = by_vertex(&corr);
@@ -177,7 +177,7 @@ fn a_copy_split_in_four_lands_nearer_its_true_points_with_each_round() {
         ] {
             let corr = FmMatcher::new(params)
                 .unwrap()
-                .correspond(&sx, &sy)
+                .correspond(&sx, &sy, &mesh_core::Cancel::never())
                 .unwrap();
             corr.validate(sy.mesh(), &x).unwrap();
             let e = errors_to(&x, &copy.sym, &by_vertex(&corr), |v| {

@@ -22,7 +22,7 @@ fn a_permuted_copy_is_recovered_exactly() {
             },
         ] {
             let m = FmMatcher::new(params).unwrap();
-            let corr = m.correspond(&sx, &sy).unwrap();
+            let corr = m.correspond(&sx, &sy, &mesh_core::Cancel::never()).unwrap();
             corr.validate(sy.mesh(), &x).unwrap();
             assert_eq!(corr.pairs.len(), x.n_vertices());
             let h = mesh_core::mesh::mean_edge_length(x.positions(), &x.topology().edges);

@@ -149,7 +149,10 @@ fn the_least_distorted_of_three_paths_is_chosen() {
         Shape::new("y", welded.mesh),
     );
     let run = |params: FmParams| -> (f64, Correspondence) {
-        let corr = FmMatcher::new(params).unwrap().correspond(&x, &y).unwrap();
+        let corr = FmMatcher::new(params)
+            .unwrap()
+            .correspond(&x, &y, &mesh_core::Cancel::never())
+            .unwrap();
         let score = evaluator
             .score_pair(y.mesh(), &welded.labels, &[&corr], EvalSamples::All)
             .unwrap()

@@ -44,7 +44,9 @@ fn the_resampled_creatures_get_their_basis() {
         assert!(basis.max_residual <= 1e-8 && basis.orthogonality_error <= 1e-8);
         let x = Shape::new("null", null.mesh.clone());
         let fm = FmMatcher::new(FmParams::default()).unwrap();
-        let c = fm.correspond(&x, &target).unwrap();
+        let c = fm
+            .correspond(&x, &target, &mesh_core::Cancel::never())
+            .unwrap();
         c.validate(target.mesh(), x.mesh()).unwrap();
     }
 }

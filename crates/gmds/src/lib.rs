@@ -276,8 +276,15 @@ impl Matcher for GmdsMatcher {
         self.coarse(shape).map(|_| ())
     }
 
-    fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+    fn correspond(
+        &self,
+        null: &Shape,
+        target: &Shape,
+        cancel: &mesh_core::Cancel,
+    ) -> Result<Correspondence, MatchError> {
+        cancel.check()?;
         let s = self.solve(null, target)?;
+        cancel.check()?;
         let coarse = self.coarse(null)?;
         let topo = null.topology()?;
         let projector = Projector::new(null.mesh(), &topo);

@@ -18,7 +18,7 @@ fn a_permuted_copy_is_matched_with_near_zero_stress() {
         let m = GmdsMatcher::new(GmdsParams::default()).unwrap();
         let s = m.solve(&sx, &sy).unwrap();
         let rel = (s.history.last().unwrap().last().unwrap() / s.norm).sqrt();
-        let corr = m.correspond(&sx, &sy).unwrap();
+        let corr = m.correspond(&sx, &sy, &mesh_core::Cancel::never()).unwrap();
         corr.validate(sy.mesh(), &x).unwrap();
         // Mean distance of the matched points to the truth, and to its mirror.
         let engine = Engine::new(Method::Fmm, &x, &x.topology()).unwrap();

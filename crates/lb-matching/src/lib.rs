@@ -233,12 +233,18 @@ impl Matcher for LbMatcher {
         self.pool(shape).map(|_| ())
     }
 
-    fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+    fn correspond(
+        &self,
+        null: &Shape,
+        target: &Shape,
+        cancel: &mesh_core::Cancel,
+    ) -> Result<Correspondence, MatchError> {
         let p = &self.params;
         let k = p.k;
         let x = self.shape_data(null)?;
         let pool = self.pool(null)?;
         let y = self.shape_data(target)?;
+        cancel.check()?;
         let ky = y.dims;
         // 2. Sign and order hypotheses.
         let swappable: Vec<bool> = (0..k)

@@ -25,7 +25,7 @@ fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
             LbMatcher::lb1(LbParams::default()).unwrap(),
             LbMatcher::lb2(LbParams::default()).unwrap(),
         ] {
-            let corr = m.correspond(&sx, &sy).unwrap();
+            let corr = m.correspond(&sx, &sy, &mesh_core::Cancel::never()).unwrap();
             corr.validate(sy.mesh(), &x).unwrap();
             assert_eq!(corr.pairs.len(), LbParams::default().points);
             let [direct, mirror] = test_kit::contract::exact_readings(&corr, &order, &sym);

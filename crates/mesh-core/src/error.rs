@@ -7,6 +7,9 @@ use std::path::PathBuf;
 /// building operators and solving eigenproblems.
 #[derive(Debug, thiserror::Error)]
 pub enum MeshError {
+    /// A computation stopped at its run's time-out or interruption.
+    #[error(transparent)]
+    Stopped(#[from] crate::cancel::Stopped),
     /// The file could not be opened or read.
     #[error("{path}: {source}")]
     Io {

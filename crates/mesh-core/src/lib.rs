@@ -29,6 +29,7 @@
 //! Library code never prints and never panics on bad input: it returns
 //! [`MeshError`] (or [`MatchError`]) values that the runner turns into messages.
 
+pub mod cancel;
 pub mod descent;
 pub mod error;
 pub mod geometry;
@@ -45,6 +46,7 @@ pub mod spectral;
 pub mod symmetry;
 pub mod topology;
 
+pub use cancel::{Cancel, Stopped};
 pub use error::{MeshError, Result};
 pub use ids::{FaceId, VertexId};
 pub use matcher::{

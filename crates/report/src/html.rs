@@ -384,13 +384,21 @@ fn failures_section(s: &mut String, c: &Contents<'_>) {
             escape(r.message.as_deref().unwrap_or(""))
         );
     }
-    for (m, p) in c.missing {
+    for (m, p, unreadable) in c.missing {
+        let (status, why) = match unreadable {
+            Some(e) => ("unreadable", format!("the record cannot be read: {e}")),
+            None => (
+                "missing",
+                "no record: not run yet, or the sweep was interrupted".to_string(),
+            ),
+        };
         let _ = writeln!(
             s,
-            "<tr data-run=\"{}\"><td>{}</td><td>{}</td><td>missing</td><td>no record: not run yet, or the sweep was interrupted</td></tr>",
+            "<tr data-run=\"{}\"><td>{}</td><td>{}</td><td>{status}</td><td>{}</td></tr>",
             escape(&format!("{m}/{p}")),
             escape(m),
-            escape(p)
+            escape(p),
+            escape(&why)
         );
     }
     s.push_str("</tbody></table>\n</section>\n");

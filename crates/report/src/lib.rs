@@ -77,7 +77,9 @@ pub struct ReportSummary {
 pub(crate) struct Contents<'a> {
     pub plan: &'a Plan,
     pub records: &'a [Record],
-    pub missing: &'a [(String, String)],
+    /// Runs without a usable record, with why the record cannot be read
+    /// where there is one.
+    pub missing: &'a [(String, String, Option<String>)],
     pub tables: Vec<Tables>,
     pub plots: Vec<(curves::CurvePlot, String)>,
     pub pictures: &'a BTreeMap<(String, String), RunPicture>,
@@ -99,9 +101,10 @@ pub fn write_report(
     let mut missing = Vec::new();
     for m in &plan.methods {
         for p in &plan.pairs {
-            match store.read(m, p) {
-                Some(r) => records.push(r),
-                None => missing.push((m.clone(), p.clone())),
+            match store.read_checked(m, p) {
+                Ok(Some(r)) => records.push(r),
+                Ok(None) => missing.push((m.clone(), p.clone(), None)),
+                Err(e) => missing.push((m.clone(), p.clone(), Some(e.to_string()))),
             }
         }
     }
@@ -181,9 +184,13 @@ fn write_text(path: &Path, text: &str) -> Result<()> {
     Ok(())
 }
 
-/// The file of a run's full-size picture, relative to the page.
-pub fn picture_file(method: &str, pair: &str) -> String {
-    format!("pictures/{method}/{pair}.png")
+/// The file of a run's full-size picture, relative to the page; `None`
+/// if the names cannot name a file inside `pictures/` (they come from a
+/// results directory, which anyone can write).
+pub fn picture_file(method: &str, pair: &str) -> Option<String> {
+    benchmark::names::run_file(Path::new("pictures"), method, pair, "png")
+        .ok()
+        .map(|p| p.to_string_lossy().into_owned())
 }
 
 /// Draw every scored run: each null's scene once, each target once, its
@@ -254,8 +261,14 @@ fn draw_pair(
             Ok(Some((c, errors))) => match c.validate(&y, &scene.mesh) {
                 Err(e) => RunPicture::Absent(format!("the kept map does not fit the pair: {e}")),
                 Ok(()) => {
+                    let Some(file) = picture_file(&r.method, &r.pair) else {
+                        out.push((
+                            id(r),
+                            RunPicture::Absent("its names cannot name a file".into()),
+                        ));
+                        continue;
+                    };
                     let (full, thumb) = scene.pictures(&y, &c, Some(&errors.0));
-                    let file = picture_file(&r.method, &r.pair);
                     let path = dir.join(&file);
                     if let Some(parent) = path.parent() {
                         std::fs::create_dir_all(parent).map_err(|source| {

@@ -44,7 +44,12 @@ impl Matcher for Truth {
         self.sm.prepare(shape)
     }
 
-    fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+    fn correspond(
+        &self,
+        null: &Shape,
+        target: &Shape,
+        _cancel: &mesh_core::Cancel,
+    ) -> Result<Correspondence, MatchError> {
         let gt = &self.labels[target.name()];
         let p = self.sm.params();
         let k = p.k;

@@ -289,25 +289,36 @@ impl Matcher for SpectralMatcher {
         self.embedding(shape).map(|_| ())
     }
 
-    fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+    fn correspond(
+        &self,
+        null: &Shape,
+        target: &Shape,
+        cancel: &mesh_core::Cancel,
+    ) -> Result<Correspondence, MatchError> {
         if self.params.cut_handles
             && let Some(out) = matched_without_extra_handles(null, target, |cut_y| {
-                self.correspond_once(null, cut_y)
+                self.correspond_once(null, cut_y, cancel)
             })?
         {
             return Ok(out);
         }
-        self.correspond_once(null, target)
+        self.correspond_once(null, target, cancel)
     }
 }
 
 impl SpectralMatcher {
     /// Steps 1-4 on the pair as given.
-    fn correspond_once(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError> {
+    fn correspond_once(
+        &self,
+        null: &Shape,
+        target: &Shape,
+        cancel: &mesh_core::Cancel,
+    ) -> Result<Correspondence, MatchError> {
         let p = &self.params;
         let k = p.k;
         let x = self.embedding(null)?;
         let y = self.embedding(target)?;
+        cancel.check()?;
         let a = align::align(&x, &y, k, p.bins);
         // Deterministic farthest-point subsamples (in space) of both shapes.
         let (ix, iy) = (samples(null)?, samples(target)?);
@@ -330,6 +341,7 @@ impl SpectralMatcher {
                     (trial, reg)
                 })
                 .collect();
+        cancel.check()?;
         let refinement = Refinement::new(self, null, target, &ix, &iy)?;
         if p.screening {
             // Every trial refined a first step on the subsamples, the
@@ -343,6 +355,7 @@ impl SpectralMatcher {
         } else {
             trials.sort_by(|a, b| b.1.log_likelihood.total_cmp(&a.1.log_likelihood));
         }
+        cancel.check()?;
         let finalists = if p.new_order_finalist {
             with_new_order_finalist(&mut trials, p.finalists)
         } else {

@@ -66,7 +66,7 @@ fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
             SpectralMatcher::sm1(sixteen).unwrap(),
             SpectralMatcher::sm2(unprescreened).unwrap(),
         ] {
-            let corr = m.correspond(&sx, &sy).unwrap();
+            let corr = m.correspond(&sx, &sy, &mesh_core::Cancel::never()).unwrap();
             let map = corr.vertex_map(&x).unwrap();
             let direct = map.iter().zip(&order).filter(|(a, b)| a == b).count();
             let mirror = map
@@ -81,7 +81,7 @@ fn a_permuted_copy_is_recovered_exactly_or_as_its_mirror_image() {
                 m.name()
             );
             // Deterministic.
-            let again = m.correspond(&sx, &sy).unwrap();
+            let again = m.correspond(&sx, &sy, &mesh_core::Cancel::never()).unwrap();
             assert_eq!(again.pairs, corr.pairs, "{c} {}", m.name());
         }
     }

@@ -50,7 +50,7 @@ pub fn time_pairs(
             g.bench_function(label, |b| {
                 b.iter(|| {
                     let t = Shape::new("target", y.clone());
-                    m.correspond(&null, &t)
+                    m.correspond(&null, &t, &mesh_core::Cancel::never())
                         .unwrap_or_else(|e| panic!("{label}: {e}"))
                 })
             });

@@ -56,7 +56,7 @@ pub fn bad_shapes_are_errors(
         ("a tetrahedron as Y", &sphere, &tiny),
         ("a tetrahedron as X", &tiny, &sphere),
     ] {
-        let e = refused(case, matcher.correspond(x, y));
+        let e = refused(case, matcher.correspond(x, y, &mesh_core::Cancel::never()));
         assert!(
             matches!(
                 cause(&e),
@@ -67,7 +67,10 @@ pub fn bad_shapes_are_errors(
     }
     match disconnected {
         Disconnected::Refused => {
-            let e = refused("two spheres as Y", matcher.correspond(&sphere, &two));
+            let e = refused(
+                "two spheres as Y",
+                matcher.correspond(&sphere, &two, &mesh_core::Cancel::never()),
+            );
             assert!(
                 matches!(
                     cause(&e),
@@ -86,14 +89,14 @@ pub fn bad_shapes_are_errors(
                 .prepare(&two)
                 .unwrap_or_else(|e| panic!("{name}: two spheres prepared as X: {e}"));
             let c = matcher
-                .correspond(&sphere, &two)
+                .correspond(&sphere, &two, &mesh_core::Cancel::never())
                 .unwrap_or_else(|e| panic!("{name}: two spheres as Y: {e}"));
             c.validate(two.mesh(), sphere.mesh())
                 .unwrap_or_else(|e| panic!("{name}: two spheres as Y: {e}"));
         }
     }
     let c = matcher
-        .correspond(&sphere, &sphere)
+        .correspond(&sphere, &sphere, &mesh_core::Cancel::never())
         .unwrap_or_else(|e| panic!("{name}: the sphere against itself: {e}"));
     assert_eq!(c.pairs.len(), pairs(&sphere), "{name}: pairs on the sphere");
 }

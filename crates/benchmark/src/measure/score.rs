@@ -84,6 +84,74 @@ pub struct Score {
     pub evaluation: Option<Evaluation>,
 }
 
+impl Score {
+    /// Whether the readings can be a measure's: every distance finite and
+    /// non-negative, `D` the chosen reading's mean, the curve a cumulative
+    /// fraction, the areas in `[0, 1]`. A record edited by hand (`d =
+    /// 1e308`, a negative curve value) fails here and is not tabulated.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        let distance = |name: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{name} = {} is not a distance", shown(v)))
+            }
+        };
+        distance("d", self.d)?;
+        distance("d_normalized", self.d_normalized)?;
+        distance("direct_mean", self.direct_mean)?;
+        distance("symmetric_mean", self.symmetric_mean)?;
+        if let Some(v) = self.d_diameter {
+            distance("d_diameter", v)?;
+        }
+        let chosen = if self.symmetric {
+            self.symmetric_mean
+        } else {
+            self.direct_mean
+        };
+        if (self.d - chosen).abs() > 1e-9 * chosen.max(1.0) {
+            return Err(format!(
+                "d = {} is not the {} reading's mean {}",
+                shown(self.d),
+                if self.symmetric {
+                    "symmetric"
+                } else {
+                    "direct"
+                },
+                shown(chosen)
+            ));
+        }
+        if self.m == 0 {
+            return Err("m = 0 points".into());
+        }
+        let mut previous = 0.0;
+        for (i, &c) in self.curve.iter().enumerate() {
+            if !(0.0..=1.0).contains(&c) || c < previous {
+                return Err(format!(
+                    "curve[{i}] = {} is not a cumulative fraction (in [0, 1], never falling)",
+                    shown(c)
+                ));
+            }
+            previous = c;
+        }
+        for (name, v) in [("auc_010", self.auc_010), ("auc_025", self.auc_025)] {
+            if let Some(v) = v.filter(|v| !(0.0..=1.0).contains(v)) {
+                return Err(format!("{name} = {} is not in [0, 1]", shown(v)));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A number in a message: in exponent form when it is very large or small.
+fn shown(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// The error of each point of a scored correspondence, in the order of its
 /// pairs (a dense map's: `Y`'s vertices): the geodesic distance on `X` from
 /// the point's image to its ground truth, in the reading the score chose

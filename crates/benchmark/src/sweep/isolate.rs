@@ -1,9 +1,11 @@
 //! One method on one pair, isolated: in a thread of its own, so that a panic
-//! is caught and a time-out can be given up on.
+//! is caught, and stopped through its [`Cancel`] at its time-out or when
+//! the sweep is interrupted.
 
 use crate::tables::Status;
-use mesh_core::{Correspondence, MatchError, Matcher, Shape};
+use mesh_core::{Cancel, Correspondence, MatchError, Matcher, Shape, Stopped};
 use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 /// Name of the threads methods run in; their panics are recorded, not printed.
@@ -23,76 +25,136 @@ pub fn quiet_method_panics() {
     });
 }
 
-/// How a run ended, before it is scored.
-pub type Outcome = std::result::Result<Correspondence, (Status, String)>;
+/// How a run that returned no correspondence ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Unmatched {
+    /// The method failed (an error or a panic), with its message.
+    Failed(String),
+    /// It ran out of its time, with what is known of its end.
+    TimedOut(String),
+    /// The sweep was interrupted: the run is not recorded, and a resume
+    /// makes it again.
+    Interrupted,
+}
 
-/// Run `matcher` on `(null, target)` in a thread named [`METHOD_THREAD`];
-/// give up after `timeout` (the thread is then left to finish alone). Returns
-/// the outcome and the seconds it took (the method's own report if it made
-/// one, else this clock).
+impl Unmatched {
+    /// The record's status and message, or `None` for a run that is not
+    /// recorded.
+    pub fn recorded(self) -> Option<(Status, String)> {
+        match self {
+            Unmatched::Failed(m) => Some((Status::Failed, m)),
+            Unmatched::TimedOut(m) => Some((Status::Timeout, m)),
+            Unmatched::Interrupted => None,
+        }
+    }
+}
+
+/// How a run ended, before it is scored.
+pub type Outcome = std::result::Result<Correspondence, Unmatched>;
+
+/// How long a stopped run is waited for past its time-out before it is
+/// given up on (its record then says its thread ran on).
+pub const STOP_GRACE: Duration = Duration::from_secs(1);
+
+/// Run `matcher` on `(null, target)` in a thread named [`METHOD_THREAD`],
+/// stopped (through the [`Cancel`] it is handed) at `timeout` or when
+/// `interrupt` is set. A run that has not stopped [`STOP_GRACE`] after
+/// either is given up on, and its record says so. Returns the outcome and
+/// the seconds it took (the method's own report if it made one, else this
+/// clock).
 pub fn run_isolated(
     matcher: Arc<dyn Matcher>,
     null: Arc<Shape>,
     target: Arc<Shape>,
     timeout: Option<Duration>,
+    interrupt: Option<Arc<AtomicBool>>,
 ) -> (Outcome, f64) {
+    let mut cancel = timeout.map_or_else(Cancel::never, Cancel::after);
+    if let Some(flag) = &interrupt {
+        cancel = cancel.or_when(flag.clone());
+    }
     let (tx, rx) = std::sync::mpsc::channel();
     let start = Instant::now();
-    let spawned = std::thread::Builder::new()
-        .name(METHOD_THREAD.into())
-        .spawn(move || {
-            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                matcher.correspond(&null, &target)
-            }));
-            let _ = tx.send(r);
-        });
+    let spawned = {
+        let cancel = cancel.clone();
+        std::thread::Builder::new()
+            .name(METHOD_THREAD.into())
+            .spawn(move || {
+                let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    matcher.correspond(&null, &target, &cancel)
+                }));
+                let _ = tx.send(r);
+            })
+    };
     if let Err(e) = spawned {
         return (
-            Err((Status::Failed, format!("could not start a thread: {e}"))),
+            Err(Unmatched::Failed(format!("could not start a thread: {e}"))),
             0.0,
         );
     }
-    let got = match timeout {
-        Some(t) => rx
-            .recv_timeout(t)
-            .map_err(|e| matches!(e, std::sync::mpsc::RecvTimeoutError::Timeout)),
-        None => rx.recv().map_err(|_| false),
+    // The answer, polled so that an interruption is seen at once; once
+    // the run must stop, it has STOP_GRACE to do so.
+    let mut stop_seen: Option<Instant> = None;
+    let got = loop {
+        match rx.recv_timeout(Duration::from_millis(20)) {
+            Ok(r) => break Some(r),
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break None,
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+        }
+        match (cancel.stopped(), stop_seen) {
+            (Some(_), None) => stop_seen = Some(Instant::now()),
+            (Some(_), Some(seen)) if seen.elapsed() >= STOP_GRACE => {
+                let secs = start.elapsed().as_secs_f64();
+                return (Err(given_up(cancel.stopped(), timeout)), secs);
+            }
+            _ => {}
+        }
     };
     let secs = start.elapsed().as_secs_f64();
+    let Some(got) = got else {
+        return (
+            Err(Unmatched::Failed(
+                "the method's thread ended without an answer".into(),
+            )),
+            secs,
+        );
+    };
     match got {
-        Ok(Ok(Ok(c))) => {
+        Ok(Ok(c)) => {
             let secs = c.reported_seconds.unwrap_or(secs);
             (Ok(c), secs)
         }
-        Ok(Ok(Err(e @ MatchError::TimedOut { .. }))) => {
-            (Err((Status::Timeout, e.to_string())), secs)
-        }
-        Ok(Ok(Err(e))) => (Err((Status::Failed, e.to_string())), secs),
-        Ok(Err(panic)) => {
+        Ok(Err(e)) => (Err(ended_by(e)), secs),
+        Err(panic) => {
             let msg = panic
                 .downcast_ref::<&str>()
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
-            (Err((Status::Failed, format!("panicked: {msg}"))), secs)
+            (Err(Unmatched::Failed(format!("panicked: {msg}"))), secs)
         }
-        Err(true) => (
-            Err((
-                Status::Timeout,
-                format!(
-                    "no answer within {:.1} s",
-                    timeout.map_or(0.0, |t| t.as_secs_f64())
-                ),
-            )),
-            secs,
-        ),
-        Err(false) => (
-            Err((
-                Status::Failed,
-                "the method's thread ended without an answer".into(),
-            )),
-            secs,
-        ),
+    }
+}
+
+/// A method's error as the end of its run.
+fn ended_by(e: MatchError) -> Unmatched {
+    match e.stopped() {
+        Some(Stopped::Interrupted) => Unmatched::Interrupted,
+        Some(Stopped::TimedOut { .. }) => Unmatched::TimedOut(e.to_string()),
+        None if matches!(e, MatchError::TimedOut { .. }) => Unmatched::TimedOut(e.to_string()),
+        None => Unmatched::Failed(e.to_string()),
+    }
+}
+
+/// A run given up on [`STOP_GRACE`] after it had to stop.
+fn given_up(why: Option<Stopped>, timeout: Option<Duration>) -> Unmatched {
+    match why {
+        Some(Stopped::Interrupted) | None => Unmatched::Interrupted,
+        Some(Stopped::TimedOut { .. }) => Unmatched::TimedOut(format!(
+            "no answer within {:.1} s, and it did not stop within {:.0} s after (its thread runs on)",
+            timeout.map_or(0.0, |t| t.as_secs_f64()),
+            STOP_GRACE.as_secs_f64()
+        )),
     }
 }
 

@@ -20,7 +20,8 @@ mod shard;
 mod store;
 
 pub use isolate::{
-    MAX_PAIR_SECONDS, METHOD_THREAD, Outcome, pair_seconds, quiet_method_panics, run_isolated,
+    MAX_PAIR_SECONDS, METHOD_THREAD, Outcome, STOP_GRACE, Unmatched, pair_seconds,
+    quiet_method_panics, run_isolated,
 };
 pub use lock::SweepLock;
 pub use provenance::{Provenance, program};
@@ -135,6 +136,11 @@ pub trait Observer: Sync {
     fn running(&self, method: &str, pair: &PairKey) {
         let _ = (method, pair);
     }
+    /// With `resume`, `count` record files could not be read (`first` says
+    /// why the first could not): their runs are made again.
+    fn unreadable(&self, count: usize, first: &BenchError) {
+        let _ = (count, first);
+    }
     /// A run ended and was recorded.
     fn recorded(&self, record: &Record) {
         let _ = record;
@@ -168,6 +174,7 @@ pub struct Sweep<'a> {
     store: Option<&'a RecordStore>,
     plan: Option<&'a Plan>,
     skip: Option<SkipRule<'a>>,
+    interrupt: Option<Arc<AtomicBool>>,
 }
 
 impl<'a> Sweep<'a> {
@@ -182,7 +189,23 @@ impl<'a> Sweep<'a> {
             store: None,
             plan: None,
             skip: None,
+            interrupt: None,
         }
+    }
+
+    /// Stop when `flag` is set (by a signal handler): the running methods
+    /// are stopped through their [`mesh_core::Cancel`], no run starts, and
+    /// the runs it stopped are not recorded, so a resume makes them again.
+    pub fn interrupt(mut self, flag: Arc<AtomicBool>) -> Self {
+        self.interrupt = Some(flag);
+        self
+    }
+
+    /// Whether the sweep was interrupted.
+    fn interrupted(&self) -> bool {
+        self.interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::Relaxed))
     }
 
     /// Run with `settings`.
@@ -233,8 +256,9 @@ impl<'a> Sweep<'a> {
     /// `resume`, a run recorded under the same settings is left out; one
     /// recorded under others is an error (the first is named), or with
     /// `force` is run again.
-    fn runs_left(&self) -> Result<Vec<PairRuns>> {
+    fn runs_left(&self) -> Result<(Vec<PairRuns>, Vec<BenchError>)> {
         let mut left = Vec::with_capacity(self.pairs.len());
+        let mut unreadable = Vec::new();
         let mut mismatched: Vec<(usize, PairKey, String)> = Vec::new();
         let mut file_digests: HashMap<std::path::PathBuf, u64> = HashMap::new();
         let mut of_file = |path: &std::path::Path| {
@@ -259,7 +283,13 @@ impl<'a> Sweep<'a> {
             for i in wanted {
                 let recorded = match self.store {
                     Some(store) if self.settings.resume => {
-                        store.read(&self.methods[i].name, &key.stem())
+                        match store.read_checked(&self.methods[i].name, &key.stem()) {
+                            Ok(r) => r,
+                            Err(e) => {
+                                unreadable.push(e);
+                                None
+                            }
+                        }
                     }
                     _ => None,
                 };
@@ -295,7 +325,7 @@ impl<'a> Sweep<'a> {
                 difference: difference.clone(),
             });
         }
-        Ok(left)
+        Ok((left, unreadable))
     }
 
     /// Run the sweep; returns the records of the runs it made (not those it
@@ -312,7 +342,10 @@ impl<'a> Sweep<'a> {
             made.lock().unwrap_or_else(|p| p.into_inner()).push(record);
             Ok(())
         };
-        let left = self.runs_left()?;
+        let (left, unreadable) = self.runs_left()?;
+        if let Some(first) = unreadable.first() {
+            observer.unreadable(unreadable.len(), first);
+        }
         if let (Some(store), Some(plan)) = (self.store, self.plan) {
             store.write_plan(plan)?;
         }
@@ -321,6 +354,9 @@ impl<'a> Sweep<'a> {
         let mut shapes: Vec<u16> = self.pairs.iter().map(|k| k.shape).collect();
         shapes.dedup();
         for shape in shapes {
+            if self.interrupted() {
+                break;
+            }
             let todo: Vec<&PairRuns> = left.iter().filter(|r| r.key.shape == shape).collect();
             let skipped = todo
                 .iter()
@@ -406,7 +442,7 @@ impl<'a> Sweep<'a> {
             let handles: Vec<_> = (0..workers)
                 .map(|_| {
                     scope.spawn(|| -> Result<()> {
-                        while !stop.load(Ordering::Relaxed) {
+                        while !stop.load(Ordering::Relaxed) && !self.interrupted() {
                             let Some(runs) = work.get(next.fetch_add(1, Ordering::Relaxed)) else {
                                 break;
                             };
@@ -437,7 +473,7 @@ impl<'a> Sweep<'a> {
             method: self.methods[i].name.clone(),
             pair: runs.key.stem(),
             status,
-            message,
+            message: message.map(|m| mesh_core::io::message(&m)),
             score: None,
             seconds: 0.0,
             diagnostics: vec![],
@@ -476,10 +512,21 @@ impl<'a> Sweep<'a> {
         );
         let mut outcomes = Vec::new();
         for &i in &runs.methods {
+            if self.interrupted() {
+                break;
+            }
             let m = &self.methods[i];
             observer.running(&m.name, key);
-            let (r, secs) =
-                run_isolated(m.matcher.clone(), null.clone(), target.clone(), m.timeout);
+            let (r, secs) = run_isolated(
+                m.matcher.clone(),
+                null.clone(),
+                target.clone(),
+                m.timeout,
+                self.interrupt.clone(),
+            );
+            if matches!(r, Err(Unmatched::Interrupted)) {
+                break;
+            }
             outcomes.push((i, r, secs));
         }
         let ok: Vec<&Correspondence> = outcomes
@@ -520,10 +567,16 @@ impl<'a> Sweep<'a> {
                         ));
                     }
                 },
-                Err((status, msg)) => {
+                Err(unmatched) => {
+                    let Some((status, msg)) = unmatched.recorded() else {
+                        continue;
+                    };
                     rec.status = status;
                     rec.message = Some(msg);
                 }
+            }
+            if let Some(m) = &rec.message {
+                rec.message = Some(mesh_core::io::message(m));
             }
             emit(rec)?;
         }

@@ -27,6 +27,32 @@ pub struct Plan {
     pub pairs: Vec<String>,
 }
 
+impl Plan {
+    /// Whether every name can name its files: each method a
+    /// [`MethodName`](crate::names::MethodName), no two alike but for
+    /// case, each pair a stem as a dataset writes it, none twice.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        let mut methods: Vec<crate::names::MethodName> = Vec::new();
+        for m in &self.methods {
+            let name = crate::names::MethodName::new(m).map_err(|e| e.to_string())?;
+            if let Some(other) = methods.iter().find(|n| n.collides(m)) {
+                return Err(format!(
+                    "methods `{other}` and `{name}` differ only in case (one folder on a case-insensitive file system)"
+                ));
+            }
+            methods.push(name);
+        }
+        let mut pairs = std::collections::HashSet::new();
+        for p in &self.pairs {
+            crate::names::pair_key(p).map_err(|e| e.to_string())?;
+            if !pairs.insert(p.as_str()) {
+                return Err(format!("pair `{p}` listed twice"));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Records counted by how they ended; `missing` are the plan's runs with no
 /// record.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -105,28 +131,30 @@ impl RecordStore {
         &self.dir
     }
 
-    /// Where the record of `(method, pair)` lives.
-    pub fn record_path(&self, method: &str, pair: &str) -> PathBuf {
-        self.dir
-            .join("records")
-            .join(method)
-            .join(format!("{pair}.json"))
+    /// Where the record of `(method, pair)` lives; an error if either name
+    /// cannot name a file inside the directory.
+    pub fn record_path(&self, method: &str, pair: &str) -> Result<PathBuf> {
+        self.run_file("records", method, pair, "json")
     }
 
     /// Where the map of `(method, pair)` lives.
-    pub fn map_path(&self, method: &str, pair: &str) -> PathBuf {
-        self.dir
-            .join("maps")
-            .join(method)
-            .join(format!("{pair}.map"))
+    pub fn map_path(&self, method: &str, pair: &str) -> Result<PathBuf> {
+        self.run_file("maps", method, pair, "map")
     }
 
     /// Where the per-point errors of `(method, pair)` live.
-    pub fn errors_path(&self, method: &str, pair: &str) -> PathBuf {
-        self.dir
-            .join("errors")
-            .join(method)
-            .join(format!("{pair}.txt"))
+    pub fn errors_path(&self, method: &str, pair: &str) -> Result<PathBuf> {
+        self.run_file("errors", method, pair, "txt")
+    }
+
+    /// `DIR/part/METHOD/PAIR.ext`, both names checked.
+    fn run_file(&self, part: &str, method: &str, pair: &str, ext: &str) -> Result<PathBuf> {
+        crate::names::run_file(&self.dir.join(part), method, pair, ext).map_err(|source| {
+            BenchError::BadRunFile {
+                dir: self.dir.clone(),
+                source,
+            }
+        })
     }
 
     /// Store the map `c` of `(method, pair)` and its per-point errors.
@@ -137,8 +165,8 @@ impl RecordStore {
         c: &Correspondence,
         errors: &PointErrors,
     ) -> Result<()> {
-        let map = self.map_path(method, pair);
-        let errs = self.errors_path(method, pair);
+        let map = self.map_path(method, pair)?;
+        let errs = self.errors_path(method, pair)?;
         for dir in [map.parent(), errs.parent()].into_iter().flatten() {
             std::fs::create_dir_all(dir).map_err(io_error(dir))?;
         }
@@ -164,15 +192,16 @@ impl RecordStore {
         method: &str,
         pair: &str,
     ) -> Result<Option<(Correspondence, PointErrors)>> {
-        let map = self.map_path(method, pair);
+        let map = self.map_path(method, pair)?;
         if !map.exists() {
             return Ok(None);
         }
         let c = mapfile::read_correspondence(&map, None)?;
-        let errors = read_errors(&self.errors_path(method, pair))?;
+        let errors_path = self.errors_path(method, pair)?;
+        let errors = read_errors(&errors_path)?;
         if errors.0.len() != c.pairs.len() {
             return Err(BenchError::Parse {
-                path: self.errors_path(method, pair),
+                path: errors_path,
                 line: 0,
                 reason: format!(
                     "{} errors for the {} points of its map",
@@ -192,7 +221,7 @@ impl RecordStore {
     /// The record of `(method, pair)`: `None` if there is no file, an error
     /// naming the file if it cannot be read or is not a record of that run.
     pub fn read_checked(&self, method: &str, pair: &str) -> Result<Option<Record>> {
-        let path = self.record_path(method, pair);
+        let path = self.record_path(method, pair)?;
         let text = match std::fs::read_to_string(&path) {
             Ok(text) => text,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
@@ -202,6 +231,11 @@ impl RecordStore {
             path: path.clone(),
             line: e.line(),
             reason: format!("not a record: {e}"),
+        })?;
+        record.check().map_err(|reason| BenchError::Parse {
+            path: path.clone(),
+            line: 0,
+            reason: format!("not a record of a run: {reason}"),
         })?;
         if record.method != method || record.pair != pair {
             return Err(BenchError::Parse {
@@ -231,11 +265,17 @@ impl RecordStore {
 
     /// Store `record`, replacing any earlier one.
     pub fn write(&self, record: &Record) -> Result<()> {
-        write_json(&self.record_path(&record.method, &record.pair), record)
+        write_json(&self.record_path(&record.method, &record.pair)?, record)
     }
 
     /// Store the plan.
     pub fn write_plan(&self, plan: &Plan) -> Result<()> {
+        let path = self.dir.join("sweep.json");
+        plan.check().map_err(|reason| BenchError::Parse {
+            path,
+            line: 0,
+            reason,
+        })?;
         write_json(&self.dir.join("sweep.json"), plan)
     }
 
@@ -243,11 +283,17 @@ impl RecordStore {
     pub fn read_plan(&self) -> Result<Plan> {
         let path = self.dir.join("sweep.json");
         let text = std::fs::read_to_string(&path).map_err(io_error(&path))?;
-        serde_json::from_str(&text).map_err(|e| BenchError::Parse {
-            path,
+        let plan: Plan = serde_json::from_str(&text).map_err(|e| BenchError::Parse {
+            path: path.clone(),
             line: e.line(),
             reason: e.to_string(),
-        })
+        })?;
+        plan.check().map_err(|reason| BenchError::Parse {
+            path,
+            line: 0,
+            reason,
+        })?;
+        Ok(plan)
     }
 
     /// Rebuild the tables of `plan` from the stored records, write them in
@@ -352,12 +398,12 @@ impl RecordStore {
             // The map and its errors before the record, as a sweep writes them.
             for (from, to) in [
                 (
-                    source.map_path(&record.method, &record.pair),
-                    self.map_path(&record.method, &record.pair),
+                    source.map_path(&record.method, &record.pair)?,
+                    self.map_path(&record.method, &record.pair)?,
                 ),
                 (
-                    source.errors_path(&record.method, &record.pair),
-                    self.errors_path(&record.method, &record.pair),
+                    source.errors_path(&record.method, &record.pair)?,
+                    self.errors_path(&record.method, &record.pair)?,
                 ),
             ] {
                 if from.is_file() {

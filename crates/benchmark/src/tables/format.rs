@@ -13,7 +13,7 @@ impl Tables {
                     let _ = writeln!(
                         s,
                         "Table {number}. {}: {} per class, strength 1 to <=5.\n",
-                        t.method,
+                        markdown_text(&t.method),
                         self.measure.title()
                     );
                     let _ = writeln!(s, "| | {} |", COLUMNS.join(" | "));
@@ -31,6 +31,7 @@ impl Tables {
                     let _ = writeln!(s, "Table {number}. {}.\n", of.caption());
                     let _ = writeln!(s, "| | 1 | <=3 | <=5 |\n|---|---|---|---|");
                     for (r, w) in rows.iter().enumerate() {
+                        let w: Vec<String> = w.iter().map(|x| markdown_text(x)).collect();
                         let _ = writeln!(s, "| {} | {} |", titles[r], w.join(" | "));
                     }
                     if of == WinnersOf::Paper {
@@ -46,7 +47,7 @@ impl Tables {
                 "\n`*`: pairs missing, failed or timed out (at strength <=5):\n"
             );
             for n in notes {
-                let _ = writeln!(s, "- {n}");
+                let _ = writeln!(s, "- {}", markdown_text(&n));
             }
         }
         let estimates = self.estimates();
@@ -56,7 +57,7 @@ impl Tables {
                 "\n`~`: D estimated on a random sample of some pairs, whose exact measure would have passed its budget (at strength <=5; each record has its standard error):\n"
             );
             for n in estimates {
-                let _ = writeln!(s, "- {n}");
+                let _ = writeln!(s, "- {}", markdown_text(&n));
             }
         }
         s
@@ -80,7 +81,7 @@ impl Tables {
                             let _ = writeln!(
                                 s,
                                 "{number},{},{},{},{},{},{},{},{},{},{},{}",
-                                t.method,
+                                csv_field(&t.method),
                                 titles[r],
                                 COLUMNS[c],
                                 num(cell.mean),
@@ -105,8 +106,10 @@ impl Tables {
                         for (c, col) in WINNER_COLUMNS.iter().enumerate() {
                             let _ = writeln!(
                                 s,
-                                "{number},{label},{},{},\"{}\",,,,,,,",
-                                titles[r], COLUMNS[*col], w[c]
+                                "{number},{label},{},{},{},,,,,,,",
+                                titles[r],
+                                COLUMNS[*col],
+                                csv_field_quoted(&w[c])
                             );
                         }
                     }
@@ -119,7 +122,7 @@ impl Tables {
     /// LaTeX: one `table` environment per table.
     pub fn to_latex(&self) -> String {
         let titles = row_titles();
-        let esc = |t: &str| t.replace('_', "\\_").replace('&', "\\&");
+        let esc = latex_text;
         let col = |c: &str| c.replace("<=", "$\\le$");
         let mut s = String::new();
         for part in self.printed() {
@@ -168,5 +171,80 @@ impl Tables {
             }
         }
         s
+    }
+}
+
+/// `text` in a Markdown table's cell or list: the characters that would end
+/// a cell or start markup escaped with a backslash, line breaks as spaces.
+fn markdown_text(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '|' | '\\' | '*' | '`' | '<' | '>' | '[' | ']' => {
+                out.push('\\');
+                out.push(c);
+            }
+            '\n' | '\r' => out.push(' '),
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+/// `text` as one CSV field: quoted (inner quotes doubled) when it holds a
+/// comma, a quote or a line break.
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        csv_field_quoted(text)
+    } else {
+        text.to_string()
+    }
+}
+
+/// `text` as one quoted CSV field.
+fn csv_field_quoted(text: &str) -> String {
+    format!("\"{}\"", text.replace('"', "\"\""))
+}
+
+/// `text` in LaTeX's running text: each of its ten special characters
+/// written as itself, so no input can run a command (`\input{...}`).
+fn latex_text(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' | '%' | '$' | '#' | '_' | '{' | '}' => {
+                out.push('\\');
+                out.push(c);
+            }
+            '~' => out.push_str("\\textasciitilde{}"),
+            '^' => out.push_str("\\textasciicircum{}"),
+            '\\' => out.push_str("\\textbackslash{}"),
+            '\n' | '\r' => out.push(' '),
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{csv_field, latex_text, markdown_text};
+
+    #[test]
+    fn embedded_text_cannot_escape_its_format() {
+        assert_eq!(latex_text("fm_k80"), "fm\\_k80");
+        assert_eq!(
+            latex_text("\\input{/etc/passwd}"),
+            "\\textbackslash{}input\\{/etc/passwd\\}"
+        );
+        assert_eq!(
+            latex_text("a&b%c$d#e^f~g"),
+            "a\\&b\\%c\\$d\\#e\\textasciicircum{}f\\textasciitilde{}g"
+        );
+        assert_eq!(markdown_text("a|b"), "a\\|b");
+        assert_eq!(markdown_text("<script>"), "\\<script\\>");
+        assert_eq!(csv_field("sm1"), "sm1");
+        assert_eq!(csv_field("a,b"), "\"a,b\"");
+        assert_eq!(csv_field("say \"x\""), "\"say \"\"x\"\"\"");
     }
 }

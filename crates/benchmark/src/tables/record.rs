@@ -43,6 +43,21 @@ pub struct Record {
 }
 
 impl Record {
+    /// Whether the record can be a run's: a finite, non-negative time, a
+    /// score that can be a measure's ([`Score::check`]) on a scored run and
+    /// none on another.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        if !(self.seconds.is_finite() && self.seconds >= 0.0) {
+            return Err(format!("seconds = {} is not a time", self.seconds));
+        }
+        match (&self.status, &self.score) {
+            (Status::Ok, None) => Err("a scored run without a score".into()),
+            (Status::Ok, Some(s)) => s.check(),
+            (_, Some(_)) => Err("a run that was not scored has a score".into()),
+            (_, None) => Ok(()),
+        }
+    }
+
     /// The pair's key, parsed from `pair`.
     pub fn key(&self) -> Option<PairKey> {
         self.pair.parse().ok()

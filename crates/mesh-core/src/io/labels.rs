@@ -1,6 +1,7 @@
 //! SHREC'10 `.labels` files: one 1-based vertex index per line, written as an
 //! integer (`16993`) or as a float with a zero fraction (`30639.000000`).
 
+use super::excerpt;
 use crate::error::{MeshError, Result};
 use std::io::Write;
 use std::path::Path;
@@ -25,20 +26,26 @@ pub fn parse_labels(path: &Path, text: &str, targets: Option<usize>) -> Result<V
         if let Some(b) = blank_at {
             return Err(err(b, "blank line inside the label list".into()));
         }
-        let v: f64 = t
-            .parse()
-            .map_err(|_| err(line, format!("expected a vertex index, found `{t}`")))?;
+        let v: f64 = t.parse().map_err(|_| {
+            err(
+                line,
+                format!("expected a vertex index, found `{t}`", t = excerpt(t)),
+            )
+        })?;
         if !v.is_finite() || v.fract() != 0.0 {
-            return Err(err(line, format!("`{t}` is not a whole number")));
+            return Err(err(
+                line,
+                format!("`{t}` is not a whole number", t = excerpt(t)),
+            ));
         }
         if v < 1.0 {
             return Err(err(
                 line,
-                format!("index {t} is below 1 (labels are 1-based)"),
+                format!("index {t} is below 1 (labels are 1-based)", t = excerpt(t)),
             ));
         }
         if v > u32::MAX as f64 {
-            return Err(err(line, format!("index {t} is too large")));
+            return Err(err(line, format!("index {t} is too large", t = excerpt(t))));
         }
         let z = v as u64 - 1;
         if let Some(n) = targets
@@ -46,7 +53,10 @@ pub fn parse_labels(path: &Path, text: &str, targets: Option<usize>) -> Result<V
         {
             return Err(err(
                 line,
-                format!("index {t} out of range: the target shape has {n} vertices"),
+                format!(
+                    "index {t} out of range: the target shape has {n} vertices",
+                    t = excerpt(t)
+                ),
             ));
         }
         out.push(z as u32);

@@ -4,12 +4,14 @@
 //! case-insensitive). Every error names the file, and where the format has lines,
 //! the line and what was expected.
 
+mod excerpt;
 mod labels;
 mod obj;
 mod off;
 mod output;
 mod ply;
 
+pub use excerpt::{EXCERPT_BYTES, MESSAGE_BYTES, bounded, excerpt, message};
 pub use labels::{parse_labels, write_labels};
 pub use obj::{parse_obj, write_obj};
 pub use off::{off_counts, parse_off, write_off};

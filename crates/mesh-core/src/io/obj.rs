@@ -8,6 +8,7 @@
 //! single-index mode), and a correspondence benchmark needs the file's own vertex
 //! order, which ground-truth files refer to.
 
+use super::excerpt;
 use crate::error::{MeshError, Result};
 use crate::geometry::Vec3;
 use crate::mesh::TriMesh;
@@ -36,11 +37,17 @@ pub fn parse_obj(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
                     let t = it.next().ok_or_else(|| {
                         err(line, format!("vertex: expected 3 coordinates, found {k}"))
                     })?;
-                    let v: f64 = t
-                        .parse()
-                        .map_err(|_| err(line, format!("vertex: `{t}` is not a number")))?;
+                    let v: f64 = t.parse().map_err(|_| {
+                        err(
+                            line,
+                            format!("vertex: `{t}` is not a number", t = excerpt(t)),
+                        )
+                    })?;
                     if !v.is_finite() {
-                        return Err(err(line, format!("vertex: coordinate `{t}` is not finite")));
+                        return Err(err(
+                            line,
+                            format!("vertex: coordinate `{t}` is not finite", t = excerpt(t)),
+                        ));
                     }
                     *slot = v;
                 }
@@ -50,9 +57,12 @@ pub fn parse_obj(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
                 let mut idx = Vec::new();
                 for t in it {
                     let first = t.split('/').next().unwrap_or("");
-                    let v: i64 = first
-                        .parse()
-                        .map_err(|_| err(line, format!("face: `{t}` is not a vertex index")))?;
+                    let v: i64 = first.parse().map_err(|_| {
+                        err(
+                            line,
+                            format!("face: `{t}` is not a vertex index", t = excerpt(t)),
+                        )
+                    })?;
                     idx.push(v);
                 }
                 if idx.len() < 3 {

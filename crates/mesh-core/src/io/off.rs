@@ -9,6 +9,7 @@
 //! line holds exactly three indices; such files are 0-based only if an index 0
 //! occurs). The third header count (edges) is ignored.
 
+use super::excerpt;
 use crate::error::{MeshError, Result};
 use crate::geometry::Vec3;
 use crate::mesh::TriMesh;
@@ -123,7 +124,10 @@ fn header(path: &Path, lines: &mut Lines<'_>) -> Result<(usize, usize, usize)> {
         t.parse::<usize>().map_err(|_| {
             err(
                 l,
-                format!("the {what} count `{t}` is not a non-negative integer"),
+                format!(
+                    "the {what} count `{t}` is not a non-negative integer",
+                    t = excerpt(t)
+                ),
             )
         })
     };
@@ -210,13 +214,16 @@ pub fn parse_off(path: &Path, text: &str) -> Result<TriMesh> {
                     format!("vertex {i}: expected 3 coordinates, found {k}"),
                 ));
             };
-            let v: f64 = t
-                .parse()
-                .map_err(|_| err(l, format!("vertex {i}: `{t}` is not a number")))?;
+            let v: f64 = t.parse().map_err(|_| {
+                err(
+                    l,
+                    format!("vertex {i}: `{t}` is not a number", t = excerpt(t)),
+                )
+            })?;
             if !v.is_finite() {
                 return Err(err(
                     l,
-                    format!("vertex {i}: coordinate `{t}` is not finite"),
+                    format!("vertex {i}: coordinate `{t}` is not finite", t = excerpt(t)),
                 ));
             }
             *slot = v;
@@ -239,8 +246,12 @@ pub fn parse_off(path: &Path, text: &str) -> Result<TriMesh> {
         let ints = |ts: &[&str]| -> Result<Vec<i64>> {
             ts.iter()
                 .map(|t| {
-                    t.parse::<i64>()
-                        .map_err(|_| err(l, format!("face {i}: `{t}` is not an integer index")))
+                    t.parse::<i64>().map_err(|_| {
+                        err(
+                            l,
+                            format!("face {i}: `{t}` is not an integer index", t = excerpt(t)),
+                        )
+                    })
                 })
                 .collect()
         };

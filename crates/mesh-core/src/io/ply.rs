@@ -4,6 +4,7 @@
 //! element's `vertex_indices` (or `vertex_index`) list; polygons are
 //! fan-triangulated and other elements and properties ignored.
 
+use super::excerpt;
 use crate::error::{MeshError, Result};
 use crate::geometry::Vec3;
 use crate::mesh::TriMesh;
@@ -28,10 +29,20 @@ pub enum PlyEncoding {
 
 /// A library's message folded onto one line, without the parser state it
 /// may append (` Error: ParseError { ... }`).
+/// The parser's error as one sentence: its own line number and the
+/// grammar's debug dump left out, an early end of the data said as such.
 fn one_line(e: impl std::fmt::Display) -> String {
     let text = e.to_string();
+    if text.contains("Unexpected end of file") || text.contains("failed to fill whole buffer") {
+        return "the file ends inside it: truncated file or wrong counts".into();
+    }
+    let text = text.split_whitespace().collect::<Vec<_>>().join(" ");
     let text = text.split(" Error: ParseError").next().unwrap_or(&text);
-    text.split_whitespace().collect::<Vec<_>>().join(" ")
+    let text = match text.strip_prefix("Line ") {
+        Some(rest) => rest.split_once(": ").map_or(rest, |(_, r)| r),
+        None => text,
+    };
+    excerpt(text)
 }
 
 fn scalar(p: &Property) -> Option<f64> {
@@ -84,7 +95,8 @@ fn check_properties(bytes: &[u8]) -> std::result::Result<(), (usize, String)> {
                             i + 1,
                             format!(
                                 "unknown property type `{t}` (expected one of {})",
-                                expected()
+                                expected(),
+                                t = excerpt(t)
                             ),
                         ));
                     }
@@ -101,7 +113,8 @@ fn check_properties(bytes: &[u8]) -> std::result::Result<(), (usize, String)> {
                     i + 1,
                     format!(
                         "unknown property type `{t}` (expected one of {})",
-                        expected()
+                        expected(),
+                        t = excerpt(t)
                     ),
                 ));
             }
@@ -121,6 +134,8 @@ pub fn parse_ply(path: &Path, bytes: &[u8]) -> Result<TriMesh> {
         line,
         reason,
     };
+    // A text editor's byte order mark is not part of the magic number.
+    let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
     check_properties(bytes).map_err(|(line, reason)| err(line, format!("PLY header: {reason}")))?;
     let parser = Parser::<DefaultElement>::new();
     let mut reader = Reader::new(std::io::BufReader::new(bytes));

@@ -41,6 +41,20 @@ pub enum OutputDefect {
         /// The pair (and the vertex it should start at).
         pair: usize,
     },
+    /// Two pairs of a sparse correspondence start at one point of Y (the
+    /// same vertex, or face points read at the same vertex): a sparse map
+    /// is a set of points of Y, each at most once.
+    #[error(
+        "pairs {first} and {again} both start at vertex {vertex} of Y (each point of Y at most once)"
+    )]
+    RepeatedPoint {
+        /// The earlier pair (0-based).
+        first: usize,
+        /// The later pair.
+        again: usize,
+        /// The vertex of Y they are read at.
+        vertex: VertexId,
+    },
 }
 
 /// Why a [`SurfacePoint`] is not a point of a mesh.
@@ -227,7 +241,35 @@ impl Correspondence {
                 problem,
             })?;
         }
+        if let Some((first, again, vertex)) = self
+            .repeated_point(y)
+            .filter(|_| self.density == Density::Sparse)
+        {
+            return Err(MatchError::InvalidOutput {
+                defect: OutputDefect::RepeatedPoint {
+                    first,
+                    again,
+                    vertex,
+                },
+            });
+        }
         Ok(())
+    }
+
+    /// The first two pairs whose points of `Y` are read at one vertex (the
+    /// measure reads a point's ground truth at its nearest vertex), if any.
+    /// The points must be points of `y` ([`SurfacePoint::validate`]).
+    pub fn repeated_point(&self, y: &TriMesh) -> Option<(usize, usize, VertexId)> {
+        let mut first_at: std::collections::HashMap<u32, usize> =
+            std::collections::HashMap::with_capacity(self.pairs.len());
+        for (k, (p, _)) in self.pairs.iter().enumerate() {
+            let v = p.nearest_vertex(y);
+            if let Some(&first) = first_at.get(&v.0) {
+                return Some((first, k, v));
+            }
+            first_at.insert(v.0, k);
+        }
+        None
     }
 
     /// The vertex of `X` matched to each vertex of `Y` for a dense map (face points
@@ -300,5 +342,40 @@ mod tests {
                 .validate(&m, &m)
                 .is_err()
         );
+    }
+}
+
+#[cfg(test)]
+mod repeated_tests {
+    use super::*;
+    use crate::shapes::icosphere;
+
+    #[test]
+    fn a_sparse_correspondence_holds_each_point_of_y_once() {
+        let y = icosphere(1, 1.0);
+        let v = |i: u32| SurfacePoint::Vertex(VertexId(i));
+        let ok = Correspondence::sparse(vec![(v(0), v(1)), (v(1), v(2))]);
+        assert!(ok.validate(&y, &y).is_ok());
+        // Vertex 0 twice, the second time as a face point read at it.
+        let face = y
+            .faces()
+            .iter()
+            .position(|f| f[0] == 0)
+            .expect("a face at vertex 0");
+        let at_0 = SurfacePoint::Face {
+            face: FaceId(face as u32),
+            bary: [0.8, 0.1, 0.1],
+        };
+        let twice = Correspondence::sparse(vec![(v(0), v(1)), (v(5), v(2)), (at_0, v(3))]);
+        assert!(matches!(
+            twice.validate(&y, &y),
+            Err(MatchError::InvalidOutput {
+                defect: OutputDefect::RepeatedPoint {
+                    first: 0,
+                    again: 2,
+                    vertex: VertexId(0)
+                }
+            })
+        ));
     }
 }

@@ -6,6 +6,10 @@ use crate::error::MeshError;
 /// Why a method could not produce a correspondence.
 #[derive(Debug, thiserror::Error)]
 pub enum MatchError {
+    /// The run stopped at its time-out or interruption
+    /// ([`Cancel`](crate::Cancel)).
+    #[error(transparent)]
+    Stopped(#[from] crate::cancel::Stopped),
     /// A mesh operation failed (bad mesh, solver did not converge...).
     #[error(transparent)]
     Mesh(#[from] MeshError),
@@ -110,6 +114,16 @@ pub enum MatchError {
 }
 
 impl MatchError {
+    /// Why the run stopped, if this error is its stop (directly, through a
+    /// mesh operation, or blamed on a shape).
+    pub fn stopped(&self) -> Option<crate::cancel::Stopped> {
+        match self {
+            MatchError::Stopped(s) | MatchError::Mesh(MeshError::Stopped(s)) => Some(*s),
+            MatchError::InShape { source, .. } => source.stopped(),
+            _ => None,
+        }
+    }
+
     /// A method's parameter `name` refused for `reason`: what every
     /// `params.rs`'s `validate` returns for its first bad field.
     pub fn invalid_parameter<T>(name: &'static str, reason: String) -> Result<T, MatchError> {

@@ -30,6 +30,8 @@ pub use correspondence::{Correspondence, Density, OutputDefect, PointProblem, Su
 pub use error::MatchError;
 pub use shape::Shape;
 
+use crate::Cancel;
+
 /// A correspondence method. Implementations are parameterized structs (validated
 /// on construction); see `docs/architecture.md` for adding one.
 pub trait Matcher: Send + Sync {
@@ -48,5 +50,12 @@ pub trait Matcher: Send + Sync {
     }
 
     /// Match the transformed shape `target` (Y) to the null shape `null` (X).
-    fn correspond(&self, null: &Shape, target: &Shape) -> Result<Correspondence, MatchError>;
+    /// `cancel` says when the run must stop: the method checks it in its
+    /// long loops and returns [`MatchError::Stopped`] then.
+    fn correspond(
+        &self,
+        null: &Shape,
+        target: &Shape,
+        cancel: &Cancel,
+    ) -> Result<Correspondence, MatchError>;
 }

@@ -69,7 +69,10 @@ impl Shape {
     pub fn blame(&self, error: MatchError) -> MatchError {
         match error {
             e @ MatchError::InShape { .. } => e,
-            e @ (MatchError::TimedOut { .. } | MatchError::InvalidParameter { .. }) => e,
+            e @ (MatchError::TimedOut { .. }
+            | MatchError::Stopped(_)
+            | MatchError::Mesh(crate::MeshError::Stopped(_))
+            | MatchError::InvalidParameter { .. }) => e,
             e => MatchError::InShape {
                 shape: self.origin().to_string(),
                 source: Box::new(e),
