@@ -18,6 +18,7 @@ mod generate;
 mod methods;
 mod methods_file;
 mod report;
+mod score;
 mod sweep;
 
 use anyhow::{Context, Result};
@@ -115,7 +116,7 @@ enum Command {
     Match(methods::MatchArgs),
     /// Score a directory of maps computed elsewhere (`PAIR.map`) against a
     /// dataset: the same records and Tables 1-6 as a sweep.
-    Score(sweep::ScoreArgs),
+    Score(score::ScoreArgs),
     /// Rebuild Tables 1-6 from the records of a sweep (and write them, in
     /// D); print them in the reading `--measure`.
     Tables {
@@ -355,7 +356,7 @@ fn main() -> ExitCode {
         Command::Report(args) => report::report(args).map(Some),
         Command::Evaluate(args) => evaluate::run(args).map(Some),
         Command::Match(args) => methods::run(args),
-        Command::Score(args) => sweep::score(args).map(|()| None),
+        Command::Score(args) => score::score(args).map(|()| None),
         Command::Tables {
             results,
             out,
