@@ -146,7 +146,10 @@ fn three_shards_merged_give_the_tables_of_one_sweep_byte_for_byte() {
         "{s}"
     );
     same_tables(&one, &dir.join("merged2"));
-    r["score"]["d"] = serde_json::json!(99.0);
+    // Another result that can be a measure's (D the chosen reading's mean).
+    for reading in ["d", "direct_mean", "symmetric_mean"] {
+        r["score"][reading] = serde_json::json!(99.0);
+    }
     std::fs::write(again.join(rec), r.to_string()).unwrap();
     let out = merge(&with_again, Some(&dir.join("merged3")));
     assert!(!out.status.success());

@@ -188,6 +188,66 @@ fn a_built_in_method_past_its_time_out_stops_and_its_record_says_so() {
 }
 
 #[test]
+fn every_built_in_method_stops_by_its_own_checks_within_the_grace() {
+    // A time-out inside each method's run (fm takes about 1.3 s a pair
+    // here, SM 0.6 s, LB and GMDS 0.3-0.5 s): every run that passes it
+    // must stop by its own checks, never be given up on.
+    let dir = scratch("built-in-stops");
+    let data = dir.join("data");
+    common::creature_dataset(&data, &[("1", "quadruped")]);
+    let out = dir.join("out");
+    let run = runner()
+        .args(["--quiet", "--all-methods", "--classes", "isometry,holes"])
+        .args([
+            "--strengths",
+            "1",
+            "--pairs-at-once",
+            "1",
+            "--pair-timeout",
+            "0.3",
+        ])
+        .arg("--data")
+        .arg(&data)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    stdout_of(&run);
+    let mut stopped = Vec::new();
+    for method in ["sm1", "sm2", "lb1", "lb2", "gmds", "fm"] {
+        for pair in ["0001.isometry.1", "0001.holes.1"] {
+            let path = out.join(format!("records/{method}/{pair}.json"));
+            let r: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            let msg = r["message"].as_str().unwrap_or("");
+            match r["status"].as_str() {
+                Some("ok") => {}
+                Some("timeout") => {
+                    // Stopped by its own check, or answered late: either
+                    // way it ended within the grace, not given up on.
+                    assert!(
+                        msg == "stopped at its time-out of 0.3 s"
+                            || msg.starts_with("answered after"),
+                        "{method} {pair}: {msg}"
+                    );
+                    stopped.push(format!("{method} {pair}"));
+                }
+                other => panic!("{method} {pair}: {other:?} {msg}"),
+            }
+        }
+    }
+    // fm and SM take longer than the time-out on both pairs.
+    for must in ["fm", "sm1", "sm2"] {
+        let count = stopped
+            .iter()
+            .filter(|s| s.starts_with(&format!("{must} ")))
+            .count();
+        assert_eq!(count, 2, "{stopped:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn a_programs_output_is_capped_and_the_record_says_how_much_it_wrote() {
     let dir = scratch("chatty");
     let data = dir.join("data");

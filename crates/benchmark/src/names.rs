@@ -281,4 +281,57 @@ mod tests {
         assert!(run_file(dir, "fm", "1.holes.3", "json").is_err());
         assert!(run_file(dir, "fm", "", "json").is_err());
     }
+
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+        use std::path::Component;
+
+        /// Strings made of what paths are made of (separators, dots, drive
+        /// letters, NUL, control and non-ASCII characters) and plain names.
+        fn pathish() -> impl Strategy<Value = String> {
+            prop_oneof![
+                "[a-zA-Z0-9_.-]{0,70}",
+                "[./\\\\:~a-z0-9 \\x00-\\x1f]{0,12}",
+                "(\\.\\./|/|\\\\|C:|~|[a-z0-9]{1,4}|\\.|\\.\\.){1,6}",
+                any::<String>(),
+            ]
+        }
+
+        /// Pair stems, well formed or near it.
+        fn pair() -> impl Strategy<Value = String> {
+            prop_oneof![
+                "[0-9]{4}\\.(holes|isometry|null)\\.[0-5]",
+                "[./0-9a-z]{0,12}\\.(holes|isometry)\\.[0-9/.]{1,3}",
+                pathish(),
+            ]
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig { cases: 5000, ..ProptestConfig::default() })]
+
+            #[test]
+            fn no_name_makes_a_path_outside_its_directory(method in pathish(), pair in pair()) {
+                let dir = Path::new("/results/records");
+                if let Ok(path) = run_file(dir, &method, &pair, "json") {
+                    let rest = path.strip_prefix(dir).map_err(|_| {
+                        TestCaseError::fail(format!("{path:?} is outside {dir:?}"))
+                    })?;
+                    let parts: Vec<Component> = rest.components().collect();
+                    prop_assert_eq!(parts.len(), 2, "{:?}", path);
+                    prop_assert!(
+                        parts.iter().all(|c| matches!(c, Component::Normal(_))),
+                        "{:?}", path
+                    );
+                    let expected = format!("{method}/{pair}.json");
+                    prop_assert_eq!(rest.to_str(), Some(expected.as_str()));
+                }
+                // A name is accepted alike by every reader of it.
+                let checked = MethodName::new(&method).is_ok();
+                prop_assert_eq!(method.parse::<MethodName>().is_ok(), checked);
+                let json = serde_json::to_string(&method).unwrap_or_default();
+                prop_assert_eq!(serde_json::from_str::<MethodName>(&json).is_ok(), checked);
+            }
+        }
+    }
 }

@@ -72,21 +72,21 @@ impl Matcher for Probe {
         &self,
         null: &Shape,
         target: &Shape,
-        _cancel: &mesh_core::Cancel,
+        cancel: &mesh_core::Cancel,
     ) -> Result<Correspondence, MatchError> {
         let truth = &self.labels[target.name()];
         let p = self.fm.params();
         let (x, y) = (self.fm.prepared(null)?, self.fm.prepared(target)?);
-        let rounds = Rounds::new(&x, &y);
+        let rounds = Rounds::new(&x, &y).until(cancel);
         let handover = zoomout::handover_size(p, rounds.size());
         let map = match self.run {
             Run::Criteria => return self.criteria(null, target, truth, &rounds, &y.sample),
-            Run::Settled(n) => rounds.settle(truth.clone(), n).0,
+            Run::Settled(n) => rounds.settle(truth.clone(), n)?.0,
             Run::Zoomed { size, step } => {
                 let (px, py) = (x.phi_sample.as_ref(), y.phi_sample.as_ref());
                 let it = zoomout::Iterate::start(px, py, &rounds.pull_back(truth, size))
-                    .grow(px, py, handover, step)?;
-                let refinement = Refinement::new(null, target, &x, &y, p)?;
+                    .grow(px, py, handover, step, cancel)?;
+                let refinement = Refinement::new(null, target, &x, &y, p, cancel)?;
                 let estimate = MapEstimate {
                     c: it.c,
                     map: it.map,
@@ -95,8 +95,8 @@ impl Matcher for Probe {
             }
             Run::Grown => {
                 let c = rounds.pull_back(truth, handover);
-                let first = rounds.first_size(truth.clone(), c, p);
-                rounds.grow_on(first, p).map
+                let first = rounds.first_size(truth.clone(), c, p)?;
+                rounds.grow_on(first, p)?.map
             }
         };
         Ok(Correspondence::dense(&map))

@@ -33,7 +33,7 @@ fn main() {
             ratios.iter().filter(|&&r| r > spike).count()
         );
         let shape = Shape::new(path.clone(), mesh);
-        let s = Spectral::new(&shape, k).unwrap();
+        let s = Spectral::new(&shape, k, &mesh_core::Cancel::never()).unwrap();
         let participation: Vec<f64> = (0..k)
             .map(|j| {
                 let q: f64 = (0..s.n()).map(|i| s.mass[i] * s.phi[(i, j)].powi(4)).sum();

@@ -397,8 +397,18 @@ mod tests {
             .collect();
         let y_mesh = mesh_core::TriMesh::new(positions, faces).unwrap();
         let (x, y) = (
-            Spectral::new(&Shape::new("x", x_mesh.clone()), k).unwrap(),
-            Spectral::new(&Shape::new("y", y_mesh.clone()), k).unwrap(),
+            Spectral::new(
+                &Shape::new("x", x_mesh.clone()),
+                k,
+                &mesh_core::Cancel::never(),
+            )
+            .unwrap(),
+            Spectral::new(
+                &Shape::new("y", y_mesh.clone()),
+                k,
+                &mesh_core::Cancel::never(),
+            )
+            .unwrap(),
         );
         // One cell per shape: every search is global.
         let all = |n: usize| (vec![0u32; n], vec![(0..n as u32).collect::<Vec<_>>()]);

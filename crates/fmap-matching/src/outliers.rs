@@ -191,11 +191,17 @@ mod tests {
         let count_below =
             |s: &Spectral, limit: f64| s.values.iter().filter(|&&l| l < limit).count();
         let limit = 4.0 * std::f64::consts::PI * 9.0; // between l = 2 (6) and 3 (12)
-        let raw = Spectral::new(&Shape::new("y", y.clone()), 16).unwrap();
+        let raw =
+            Spectral::new(&Shape::new("y", y.clone()), 16, &mesh_core::Cancel::never()).unwrap();
         assert!(count_below(&raw, limit) > 9, "{:?}", raw.values);
         let topo = y.topology();
         let (p, _) = despiked(&y, &topo, 4.0).unwrap();
-        let clean = Spectral::new(&Shape::new("y", y.with_positions(p).unwrap()), 16).unwrap();
+        let clean = Spectral::new(
+            &Shape::new("y", y.with_positions(p).unwrap()),
+            16,
+            &mesh_core::Cancel::never(),
+        )
+        .unwrap();
         assert_eq!(count_below(&clean, limit), 9, "{:?}", clean.values);
         for (l, v) in [(1.0, 1), (2.0, 4)] {
             let want = 4.0 * std::f64::consts::PI * l * (l + 1.0);

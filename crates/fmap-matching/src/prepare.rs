@@ -84,7 +84,11 @@ impl CacheKey for PreparedKey {
 
 impl Prepared {
     /// The prepared data of `shape` under `key`.
-    pub fn new(shape: &Shape, key: &PreparedKey) -> Result<Self, MatchError> {
+    pub fn new(
+        shape: &Shape,
+        key: &PreparedKey,
+        cancel: &mesh_core::Cancel,
+    ) -> Result<Self, MatchError> {
         let n = shape.mesh().n_vertices();
         // The basis grows with the mesh ([`FmParams::basis_size`]); the
         // pair works at the smaller shape's size.
@@ -111,7 +115,8 @@ impl Prepared {
         };
         let basis_shape = despiked.as_ref().unwrap_or(shape);
         let mesh = basis_shape.mesh();
-        let spectral = Spectral::new(basis_shape, k_shape)?;
+        let spectral = Spectral::new(basis_shape, k_shape, cancel)?;
+        cancel.check()?;
         let count = key.subsample.min(n);
         let s = farthest_point_sampling(&Euclidean::new(mesh.positions()), count, 0)?;
         let mut members = vec![Vec::new(); count];
@@ -171,8 +176,8 @@ mod tests {
             subsample: 500,
             ..FmParams::default()
         };
-        let prepared =
-            Prepared::new(&shape, &PreparedKey::of(&p)).unwrap_or_else(|e| panic!("{e}"));
+        let prepared = Prepared::new(&shape, &PreparedKey::of(&p), &mesh_core::Cancel::never())
+            .unwrap_or_else(|e| panic!("{e}"));
         let growth = prepared
             .growth_hoods
             .as_ref()
@@ -193,8 +198,8 @@ mod tests {
             growth_search_radius: p.search_radius,
             ..p
         };
-        let prepared =
-            Prepared::new(&shape, &PreparedKey::of(&same)).unwrap_or_else(|e| panic!("{e}"));
+        let prepared = Prepared::new(&shape, &PreparedKey::of(&same), &mesh_core::Cancel::never())
+            .unwrap_or_else(|e| panic!("{e}"));
         assert!(prepared.growth_hoods.is_none());
     }
 }

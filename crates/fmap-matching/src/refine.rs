@@ -15,7 +15,7 @@ use crate::unmix::mixed_orientation;
 use crate::{MapEstimate, coupled, reflections, tears, unmix};
 use faer::Mat;
 use mesh_core::geometry::Vec3;
-use mesh_core::{MatchError, Shape, Topology};
+use mesh_core::{Cancel, MatchError, Shape, Topology};
 use std::sync::Arc;
 
 /// A dense map, its `C` and the figures its refinement went by.
@@ -85,6 +85,7 @@ impl<'a> Refinement<'a> {
         x: &'a Prepared,
         y: &'a Prepared,
         p: &'a FmParams,
+        cancel: &Cancel,
     ) -> Result<Self, MatchError> {
         Ok(Self {
             null,
@@ -92,7 +93,7 @@ impl<'a> Refinement<'a> {
             x,
             y,
             p,
-            rounds: (p.coupled_rounds == 0).then(|| Rounds::new(x, y)),
+            rounds: (p.coupled_rounds == 0).then(|| Rounds::new(x, y).until(cancel)),
             normals: null.mesh().vertex_normals(),
             topo_x: null.topology()?,
             topo_y: target.topology()?,
@@ -103,7 +104,7 @@ impl<'a> Refinement<'a> {
     /// The dense map grown from `estimate`: each vertex of Y first to the
     /// image of its subsample cell, then refined.
     pub fn run(&self, estimate: &MapEstimate) -> Result<Refined, MatchError> {
-        Ok(self.complete(self.preview(estimate)?))
+        self.complete(self.preview(estimate)?)
     }
 
     /// Whether the dense rounds grow a map at `estimate`'s size on to a
@@ -125,7 +126,7 @@ impl<'a> Refinement<'a> {
             .collect();
         let c = estimate.c.clone();
         match &self.rounds {
-            Some(rounds) => Ok(Preview::Rounds(rounds.first_size(map, c, self.p))),
+            Some(rounds) => Ok(Preview::Rounds(rounds.first_size(map, c, self.p)?)),
             None => {
                 let (state, energies) = coupled::from_dense(self.x, self.y, map, c, self.p)?;
                 Ok(Preview::Done(Refined {
@@ -143,26 +144,26 @@ impl<'a> Refinement<'a> {
 
     /// The rest of [`run`](Self::run): the rounds grown on to the pair's
     /// full size, then the repairs.
-    pub fn complete(&self, preview: Preview) -> Refined {
+    pub fn complete(&self, preview: Preview) -> Result<Refined, MatchError> {
         match (preview, &self.rounds) {
             (Preview::Rounds(first), Some(rounds)) => self.repaired(rounds, first),
-            (Preview::Rounds(first), None) => Refined {
+            (Preview::Rounds(first), None) => Ok(Refined {
                 map: first.map,
                 c: first.c,
                 diagnostics: Vec::new(),
-            },
-            (Preview::Done(refined), _) => refined,
+            }),
+            (Preview::Done(refined), _) => Ok(refined),
         }
     }
 
     /// The dense rounds on from their first size, then the repairs.
-    fn repaired(&self, rounds: &Rounds<'_>, first: Grown) -> Refined {
+    fn repaired(&self, rounds: &Rounds<'_>, first: Grown) -> Result<Refined, MatchError> {
         let (p, x_mesh, y_mesh) = (self.p, self.null.mesh(), self.target.mesh());
         let normals = &self.normals;
         let mut diagnostics = Vec::new();
         // Dense rounds at each size from the subsample's up to K.
         let kx = rounds.size();
-        let grown = rounds.grow_on(first, p);
+        let grown = rounds.grow_on(first, p)?;
         let (mut map, mut c, first) = (grown.map, grown.c, grown.first);
         diagnostics.push(("candidates_per_vertex", grown.candidates_per_vertex));
         diagnostics.push(("dense_rounds", grown.rounds as f64));
@@ -183,7 +184,7 @@ impl<'a> Refinement<'a> {
                 mirror,
                 unmix::ROUNDS,
             );
-            let (mended, mended_c) = rounds.settle(mended, p.dense_rounds);
+            let (mended, mended_c) = rounds.settle(mended, p.dense_rounds)?;
             let after = mixed_orientation(x_mesh, normals, y_mesh, &mended);
             diagnostics.push(("mixed_orientation_mended", after));
             if after < unmix::ACCEPT_BELOW {
@@ -199,7 +200,7 @@ impl<'a> Refinement<'a> {
         let share = torn.largest_share();
         diagnostics.push(("largest_piece", share));
         if share < p.regrow_below {
-            let (grown, grown_c) = rounds.settle(tears.regrown(&torn, &map), p.dense_rounds);
+            let (grown, grown_c) = rounds.settle(tears.regrown(&torn, &map), p.dense_rounds)?;
             let grown_share = tears.pieces(&grown).largest_share();
             let (before, after) = (
                 rounds.residual(&map, &rounds.pull_back(&map, kx)),
@@ -228,7 +229,7 @@ impl<'a> Refinement<'a> {
                 dense_rounds: p.dense_rounds,
             };
             if let Some((mended, mended_c)) =
-                mending.mend(y_mesh, &self.topo_y, rounds, &map, &mut diagnostics)
+                mending.mend(y_mesh, &self.topo_y, rounds, &map, &mut diagnostics)?
             {
                 mixed = mixed_orientation(x_mesh, normals, y_mesh, &mended);
                 map = mended;
@@ -246,11 +247,11 @@ impl<'a> Refinement<'a> {
                 c = first_c;
             }
         }
-        Refined {
+        Ok(Refined {
             map,
             c,
             diagnostics,
-        }
+        })
     }
 }
 

@@ -29,10 +29,10 @@
 //! before and after the rounds, and it reflects on less than half the
 //! area it did.
 
-use crate::rounds::Rounds;
+use crate::rounds::{MapAndC, Rounds};
 use faer::Mat;
 use mesh_core::geometry::{Vec3, sub};
-use mesh_core::{Topology, TriMesh};
+use mesh_core::{MatchError, Topology, TriMesh};
 use rayon::prelude::*;
 use std::collections::VecDeque;
 
@@ -193,17 +193,17 @@ impl Mending<'_> {
         rounds: &Rounds<'_>,
         t: &[u32],
         diagnostics: &mut Vec<(&'static str, f64)>,
-    ) -> Option<(Vec<u32>, Mat<f64>)> {
+    ) -> Result<Option<MapAndC>, MatchError> {
         // No map reflects on more than half its area against the majority.
         if self.above >= 0.5 {
-            return None;
+            return Ok(None);
         }
         let balls = Balls::new(y, topo_y, self.rings);
         let reflected = balls.reflected(self.x, self.normals_x, t);
         let (share, majority) = balls.minority(&reflected);
         diagnostics.push(("reflected", share));
         if share <= self.above {
-            return None;
+            return Ok(None);
         }
         let size = rounds.size();
         let commuting = |c: &Mat<f64>| commutativity(c, self.lambda_x, self.lambda_y);
@@ -213,16 +213,16 @@ impl Mending<'_> {
         diagnostics.push(("commutativity", before));
         diagnostics.push(("commutativity_mirrored", start));
         if start >= before {
-            return None;
+            return Ok(None);
         }
-        let (mended, c) = rounds.settle(sent, self.dense_rounds);
+        let (mended, c) = rounds.settle(sent, self.dense_rounds)?;
         let after = balls
             .minority(&balls.reflected(self.x, self.normals_x, &mended))
             .0;
         let settled = commuting(&c);
         diagnostics.push(("reflected_mended", after));
         diagnostics.push(("commutativity_mended", settled));
-        (after < 0.5 * share && settled < before).then_some((mended, c))
+        Ok((after < 0.5 * share && settled < before).then_some((mended, c)))
     }
 }
 

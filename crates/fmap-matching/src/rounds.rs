@@ -10,6 +10,7 @@ use crate::dense;
 use crate::params::FmParams;
 use crate::prepare::Prepared;
 use faer::Mat;
+use mesh_core::{Cancel, MatchError};
 use std::borrow::Cow;
 
 /// Both shapes' bases as the rounds read them, at the pair's size.
@@ -26,7 +27,12 @@ pub struct Rounds<'a> {
     /// The narrower windows of the sizes between the first and the last.
     growth_windows: dense::Windows<'a>,
     kx: usize,
+    /// Checked before each search: a stopped run leaves the rounds.
+    cancel: Cancel,
 }
+
+/// A map (each vertex of Y, its image on X) and its `C`.
+pub type MapAndC = (Vec<u32>, Mat<f64>);
 
 /// The map the rounds grew, its `C`, and the map and `C` of the first size
 /// when they are kept for a choice between sizes.
@@ -44,7 +50,8 @@ pub struct Grown {
 }
 
 impl<'a> Rounds<'a> {
-    /// The rounds between `x` and `y`, at the smaller of their basis sizes.
+    /// The rounds between `x` and `y`, at the smaller of their basis sizes,
+    /// never stopped (see [`until`](Self::until)).
     pub fn new(x: &'a Prepared, y: &'a Prepared) -> Self {
         let (phi_x, phi_y) = (&x.spectral.phi, &y.spectral.phi);
         let kx = phi_x.ncols().min(phi_y.ncols());
@@ -68,7 +75,15 @@ impl<'a> Rounds<'a> {
                 hoods: x.growth_hoods.as_ref().unwrap_or(&x.hoods),
             },
             kx,
+            cancel: Cancel::never(),
         }
+    }
+
+    /// These rounds, stopped with [`MatchError::Stopped`] once `cancel`
+    /// says so.
+    pub fn until(mut self, cancel: &Cancel) -> Self {
+        self.cancel = cancel.clone();
+        self
     }
 
     /// The full size of the rounds.
@@ -127,28 +142,28 @@ impl<'a> Rounds<'a> {
     /// up to the full size by `dense_step`, `dense_rounds` at the first,
     /// `last_rounds` at the last and `growth_rounds` between, each size stopping early
     /// once the map no longer changes.
-    pub fn grow(&self, t: Vec<u32>, c: Mat<f64>, p: &FmParams) -> Grown {
-        self.grow_on(self.first_size(t, c, p), p)
+    pub fn grow(&self, t: Vec<u32>, c: Mat<f64>, p: &FmParams) -> Result<Grown, MatchError> {
+        self.grow_on(self.first_size(t, c, p)?, p)
     }
 
     /// The rounds at the first size alone (the first part of
     /// [`grow`](Self::grow)).
-    pub fn first_size(&self, t: Vec<u32>, c: Mat<f64>, p: &FmParams) -> Grown {
+    pub fn first_size(&self, t: Vec<u32>, c: Mat<f64>, p: &FmParams) -> Result<Grown, MatchError> {
         let size = c.nrows();
         let (map, c, rounds, candidates_per_vertex) =
-            self.rounds_at(t, c, size, p.dense_rounds, &self.windows);
-        Grown {
+            self.rounds_at(t, c, size, p.dense_rounds, &self.windows)?;
+        Ok(Grown {
             map,
             c,
             first: None,
             candidates_per_vertex,
             rounds,
-        }
+        })
     }
 
     /// A map after [`first_size`](Self::first_size) grown on to the full
     /// size (the rest of [`grow`](Self::grow)).
-    pub fn grow_on(&self, mut g: Grown, p: &FmParams) -> Grown {
+    pub fn grow_on(&self, mut g: Grown, p: &FmParams) -> Result<Grown, MatchError> {
         let kx = self.kx;
         while g.c.nrows() < kx {
             if p.keep_better_size && g.first.is_none() {
@@ -161,11 +176,11 @@ impl<'a> Rounds<'a> {
             } else {
                 (p.growth_rounds.min(p.dense_rounds), &self.growth_windows)
             };
-            let (map, c, run, searched) = self.rounds_at(g.map, c, size, rounds, windows);
+            let (map, c, run, searched) = self.rounds_at(g.map, c, size, rounds, windows)?;
             (g.map, g.c, g.candidates_per_vertex) = (map, c, searched);
             g.rounds += run;
         }
-        g
+        Ok(g)
     }
 
     /// At most `rounds + 1` searches at `size` within `windows`, `C` pulled
@@ -178,15 +193,16 @@ impl<'a> Rounds<'a> {
         size: usize,
         rounds: usize,
         windows: &dense::Windows,
-    ) -> (Vec<u32>, Mat<f64>, usize, f64) {
+    ) -> Result<(Vec<u32>, Mat<f64>, usize, f64), MatchError> {
         let py = self.rows(size);
         let mut round = 0;
         loop {
+            self.cancel.check()?;
             let (next, searched) = self.search_in(&py, &c, size, &t, windows);
             let settled = next == t;
             t = next;
             if settled || round == rounds {
-                return (t, c, round + 1, searched);
+                return Ok((t, c, round + 1, searched));
             }
             c = self.pull_back(&t, size);
             round += 1;
@@ -195,9 +211,10 @@ impl<'a> Rounds<'a> {
 
     /// A changed map's rounds again at the full size, at most `rounds`,
     /// until it settles: the map and its `C`.
-    pub fn settle(&self, mut t: Vec<u32>, rounds: usize) -> (Vec<u32>, Mat<f64>) {
+    pub fn settle(&self, mut t: Vec<u32>, rounds: usize) -> Result<MapAndC, MatchError> {
         let mut c = self.pull_back(&t, self.kx);
         for _ in 0..rounds {
+            self.cancel.check()?;
             let (next, _) = self.search(&self.py, &c, self.kx, &t);
             let settled = next == t;
             t = next;
@@ -206,7 +223,7 @@ impl<'a> Rounds<'a> {
             }
             c = self.pull_back(&t, self.kx);
         }
-        (t, c)
+        Ok((t, c))
     }
 
     /// How far `t` and `C` leave Y's embedding from X's carried one

@@ -21,7 +21,7 @@ pub struct Spectral {
 impl Spectral {
     /// The first `k` eigenpairs of the cotangent Laplacian (shared with any
     /// other method asking the shape for that basis).
-    pub fn new(shape: &Shape, k: usize) -> Result<Self, MatchError> {
+    pub fn new(shape: &Shape, k: usize, cancel: &mesh_core::Cancel) -> Result<Self, MatchError> {
         let op = shape.operator(LaplacianKind::Cotan)?;
         if op.null_space.len() != 1 {
             return Err(MatchError::Components {
@@ -29,7 +29,7 @@ impl Spectral {
                 found: op.null_space.len(),
             });
         }
-        let basis = shape.eigenbasis(LaplacianKind::Cotan, k)?;
+        let basis = shape.eigenbasis_until(LaplacianKind::Cotan, k, cancel)?;
         let area: f64 = op.mass.iter().sum();
         let n = op.n();
         // With the mass divided by the area, the eigenfunctions scale by

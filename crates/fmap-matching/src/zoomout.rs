@@ -24,7 +24,7 @@ use crate::FmParams;
 use crate::dense::SearchScalar;
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};
-use mesh_core::MatchError;
+use mesh_core::{Cancel, MatchError};
 use rayon::prelude::*;
 
 /// For each row of `q`, the index of the nearest row of `db` (Euclidean),
@@ -222,16 +222,19 @@ impl Iterate {
     }
 
     /// Grow by `step` up to size `k_to`: at each size, `C` from the map,
-    /// then the map from `C`.
+    /// then the map from `C`. Stopped with [`MatchError::Stopped`] once
+    /// `cancel` says so.
     pub fn grow(
         mut self,
         px: MatRef<'_, f64>,
         py: MatRef<'_, f64>,
         k_to: usize,
         step: usize,
+        cancel: &Cancel,
     ) -> Result<Self, MatchError> {
         let mut k = self.c.nrows();
         while k < k_to {
+            cancel.check()?;
             k = (k + step).min(k_to);
             self.c = c_from(px, py, &self.map, k)?;
             self.map = map_from(px, py, &self.c);
@@ -255,21 +258,26 @@ pub struct Growths<'a> {
     step: usize,
     /// Each start's iterates at `k0, k0 + step, ...`, as far as grown.
     grid: Vec<Vec<Iterate>>,
+    /// Checked at each size grown.
+    cancel: Cancel,
 }
 
 impl<'a> Growths<'a> {
-    /// The starts, all of one size `k0`.
+    /// The starts, all of one size `k0`, grown until `cancel` says to stop
+    /// (then [`MatchError::Stopped`]).
     pub fn new(
         starts: Vec<Iterate>,
         px: MatRef<'a, f64>,
         py: MatRef<'a, f64>,
         step: usize,
+        cancel: &Cancel,
     ) -> Self {
         Self {
             px,
             py,
             step: step.max(1),
             grid: starts.into_iter().map(|s| vec![s]).collect(),
+            cancel: cancel.clone(),
         }
     }
 
@@ -292,7 +300,7 @@ impl<'a> Growths<'a> {
     /// Start `i` grown to `size` (at least its own), as
     /// `Iterate::grow(size)` from the start gives it.
     pub fn grown(&mut self, i: usize, size: usize) -> Result<Iterate, MatchError> {
-        let (px, py, step) = (self.px, self.py, self.step);
+        let (px, py, step, cancel) = (self.px, self.py, self.step, &self.cancel);
         let grid = &mut self.grid[i];
         let k0 = grid[0].c.nrows();
         // The last grid size at or below `size`: the path passes it.
@@ -300,9 +308,9 @@ impl<'a> Growths<'a> {
         while grid.len() <= last {
             let next = grid[grid.len() - 1].clone();
             let k = next.c.nrows() + step;
-            grid.push(next.grow(px, py, k, step)?);
+            grid.push(next.grow(px, py, k, step, cancel)?);
         }
-        grid[last].clone().grow(px, py, size, step)
+        grid[last].clone().grow(px, py, size, step, cancel)
     }
 
     /// Of the starts, the one of lowest spectral energy once grown to
@@ -368,13 +376,19 @@ mod tests {
                 Iterate::start(px.as_ref(), py.as_ref(), &c0)
             })
             .collect();
-        let mut growths = Growths::new(starts.clone(), px.as_ref(), py.as_ref(), 4);
+        let mut growths = Growths::new(
+            starts.clone(),
+            px.as_ref(),
+            py.as_ref(),
+            4,
+            &Cancel::never(),
+        );
         // On the grid (6, 10, ...) and off it, in an order that reuses it.
         for (i, size) in [(0, 18), (0, 12), (1, 16), (0, 24), (1, 6), (1, 21)] {
             let shared = growths.grown(i, size).unwrap();
             let alone = starts[i]
                 .clone()
-                .grow(px.as_ref(), py.as_ref(), size, 4)
+                .grow(px.as_ref(), py.as_ref(), size, 4, &Cancel::never())
                 .unwrap();
             assert_eq!(shared.map, alone.map, "start {i} at {size}");
             assert_eq!(shared.c, alone.c, "start {i} at {size}");

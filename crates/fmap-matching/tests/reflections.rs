@@ -95,18 +95,25 @@ fn a_part_read_the_other_way_is_sent_to_its_mirror_image() {
     };
     let rounds = Rounds::new(&px, &py);
     let mut diagnostics = Vec::new();
-    let mended = mending.mend(
-        y_mesh,
-        &y.topology().unwrap(),
-        &rounds,
-        &reflected,
-        &mut diagnostics,
-    );
+    let mended = mending
+        .mend(
+            y_mesh,
+            &y.topology().unwrap(),
+            &rounds,
+            &reflected,
+            &mut diagnostics,
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
     let share = diagnostic(&diagnostics, "reflected").unwrap();
     let after = diagnostic(&diagnostics, "reflected_mended");
     let (before, mended) = (astray(&reflected), mended.map(|(t, _)| astray(&t)));
     // What the dense rounds make of the true map itself.
-    let settled = astray(&rounds.settle((0..n as u32).collect(), p.dense_rounds).0);
+    let settled = astray(
+        &rounds
+            .settle((0..n as u32).collect(), p.dense_rounds)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .0,
+    );
     eprintln!(
         "reflected {share:.3} -> {after:?}; astray {before:.3} -> {mended:?} ({settled:.3} from the truth)"
     );

@@ -103,8 +103,14 @@ impl GmdsMatcher {
         })
     }
 
-    /// Solve on the coarse X: everything but the final projection.
-    pub fn solve(&self, null: &Shape, target: &Shape) -> Result<Solution, MatchError> {
+    /// Solve on the coarse X: everything but the final projection. Stopped
+    /// with [`MatchError::Stopped`] once `cancel` says so.
+    pub fn solve(
+        &self,
+        null: &Shape,
+        target: &Shape,
+        cancel: &mesh_core::Cancel,
+    ) -> Result<Solution, MatchError> {
         let p = &self.params;
         let coarse = self.coarse(null)?;
         let engine = shape_engine(target, Method::Fmm)?;
@@ -127,6 +133,7 @@ impl GmdsMatcher {
         // 1. Samples of Y, the first the vertex farthest from vertex 0.
         let samples: Vec<u32> =
             farthest_point_sampling(engine.as_ref(), n + 1, 0)?.samples[1..].to_vec();
+        cancel.check()?;
         let mut delta = geodesics::sample_distances(&engine, &samples)?;
         if let Some(bad) = delta.iter().position(|d| !d.is_finite()) {
             return Err(MatchError::NotConnected {
@@ -158,7 +165,8 @@ impl GmdsMatcher {
             let first: Vec<usize> = (0..n0).map(|k| (r * n0 + k) % n).collect();
             let mut order = first.clone();
             order.extend((0..n).filter(|i| !first.contains(i)));
-            let run = self.run(&coarse, &delta, n, &order)?;
+            cancel.check()?;
+            let run = self.run(&coarse, &delta, n, &order, cancel)?;
             if best.as_ref().is_none_or(|b| run.stress < b.stress) {
                 best = Some(run);
             }
@@ -185,6 +193,7 @@ impl GmdsMatcher {
         delta: &[f64],
         n: usize,
         order: &[usize],
+        cancel: &mesh_core::Cancel,
     ) -> Result<Run, MatchError> {
         let p = &self.params;
         // delta in the order of this run.
@@ -215,6 +224,7 @@ impl GmdsMatcher {
         loop {
             let mut h = Vec::new();
             for _ in 0..MAX_JUMP_ROUNDS {
+                cancel.check()?;
                 h.extend(optimize::minimize(
                     coarse,
                     &d,
@@ -282,8 +292,7 @@ impl Matcher for GmdsMatcher {
         target: &Shape,
         cancel: &mesh_core::Cancel,
     ) -> Result<Correspondence, MatchError> {
-        cancel.check()?;
-        let s = self.solve(null, target)?;
+        let s = self.solve(null, target, cancel)?;
         cancel.check()?;
         let coarse = self.coarse(null)?;
         let topo = null.topology()?;

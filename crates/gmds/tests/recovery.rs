@@ -16,7 +16,7 @@ fn a_permuted_copy_is_matched_with_near_zero_stress() {
             test_kit::contract::permuted_copy(c, creatures::Version::default(), 29);
         let (sx, sy) = (Shape::new("x", x.clone()), Shape::new("y", y));
         let m = GmdsMatcher::new(GmdsParams::default()).unwrap();
-        let s = m.solve(&sx, &sy).unwrap();
+        let s = m.solve(&sx, &sy, &mesh_core::Cancel::never()).unwrap();
         let rel = (s.history.last().unwrap().last().unwrap() / s.norm).sqrt();
         let corr = m.correspond(&sx, &sy, &mesh_core::Cancel::never()).unwrap();
         corr.validate(sy.mesh(), &x).unwrap();

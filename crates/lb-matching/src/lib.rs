@@ -130,6 +130,16 @@ impl LbMatcher {
 
     /// Descriptors and subsample of a shape, computed once (cached).
     pub fn shape_data(&self, shape: &Shape) -> Result<Arc<ShapeData>, MatchError> {
+        self.shape_data_until(shape, &mesh_core::Cancel::never())
+    }
+
+    /// [`shape_data`](Self::shape_data), stopped once `cancel` says so
+    /// (nothing is cached then).
+    pub fn shape_data_until(
+        &self,
+        shape: &Shape,
+        cancel: &mesh_core::Cancel,
+    ) -> Result<Arc<ShapeData>, MatchError> {
         let p = &self.params;
         let count = p.sign_points.max(p.pool);
         let key = ShapeDataKey {
@@ -137,7 +147,7 @@ impl LbMatcher {
             dims: p.k + 1,
             count,
         };
-        shape.cached(key, |key| ShapeData::new(shape, key))
+        shape.cached(key, |key| ShapeData::new(shape, key, cancel))
     }
 
     /// The candidate pool of a null shape, computed once (cached).
@@ -243,7 +253,7 @@ impl Matcher for LbMatcher {
         let k = p.k;
         let x = self.shape_data(null)?;
         let pool = self.pool(null)?;
-        let y = self.shape_data(target)?;
+        let y = self.shape_data_until(target, cancel)?;
         cancel.check()?;
         let ky = y.dims;
         // 2. Sign and order hypotheses.
@@ -275,7 +285,9 @@ impl Matcher for LbMatcher {
         }
         let samples: Vec<u32> =
             farthest_point_sampling(engine_y.as_ref(), n + 1, 0)?.samples[1..].to_vec();
+        cancel.check()?;
         let dy_raw = geodesics::sample_distances(&engine_y, &samples)?;
+        cancel.check()?;
         let reach_y = diameter(&engine_y)?;
         if let Some(bad) = dy_raw.iter().position(|d| !d.is_finite()) {
             return Err(MatchError::NotConnected {
@@ -291,7 +303,10 @@ impl Matcher for LbMatcher {
         let mut solved: Vec<Solved> = hyps
             .iter()
             .take(p.hypotheses)
-            .map(|h| self.solve(&x, &pool, &y_desc, &dy, h, &metric))
+            .map(|h| {
+                cancel.check()?;
+                self.solve(&x, &pool, &y_desc, &dy, h, &metric)
+            })
             .collect::<Result<_, _>>()?;
         solved.sort_by(|a, b| a.energy.total_cmp(&b.energy));
         let best = solved.first().ok_or(MatchError::NoCandidate {
@@ -308,6 +323,7 @@ impl Matcher for LbMatcher {
         };
         let mut matched: Vec<u32> = best.labels.iter().map(|&a| pool.vertices[a]).collect();
         let engine_x = shape_engine(null, Method::Fmm)?;
+        cancel.check()?;
         let (before, after) = refine::refine(
             &engine_x,
             &terms,

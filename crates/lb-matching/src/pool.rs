@@ -52,7 +52,11 @@ pub struct ShapeData {
 impl ShapeData {
     /// Compute for `shape` with `key.dims` descriptor dimensions of
     /// `key.kind` and a sample of `key.count` points (fewer on a smaller mesh).
-    pub fn new(shape: &Shape, key: &ShapeDataKey) -> Result<Self, MatchError> {
+    pub fn new(
+        shape: &Shape,
+        key: &ShapeDataKey,
+        cancel: &mesh_core::Cancel,
+    ) -> Result<Self, MatchError> {
         let &ShapeDataKey { kind, dims, count } = key;
         let op = shape.operator(kind)?;
         let skip = op.null_space.len();
@@ -62,7 +66,7 @@ impl ShapeData {
                 found: skip,
             });
         }
-        let basis = shape.eigenbasis(kind, dims + skip)?;
+        let basis = shape.eigenbasis_until(kind, dims + skip, cancel)?;
         let descriptors = global_point_signature(&basis, skip, dims)?;
         let values = basis.values[skip..skip + dims].to_vec();
         let mesh = shape.mesh();

@@ -75,7 +75,7 @@ impl Matcher for Truth {
         );
         let start = em::procrustes(&x, &y, k, gt);
         let refinement = spectral_matching::Refinement::new(&self.sm, null, target, &ix, &iy)?;
-        let refined = refinement.run(start);
+        let refined = refinement.run(start)?;
         let mut c = Correspondence::dense(&map).with_diagnostic("residual", refined.residual);
         for (j, (i, r)) in correlations.into_iter().enumerate() {
             c = c

@@ -81,7 +81,7 @@ use mesh_core::Eigenbasis;
 use mesh_core::handles::matched_without_extra_handles;
 use mesh_core::sampling::{Euclidean, farthest_point_sampling};
 use mesh_core::spectral::laplacian::{gaussian_edge_weights, graph_operator};
-use mesh_core::spectral::spectrum::{SpectrumParams, eigenbasis};
+use mesh_core::spectral::spectrum::{SpectrumParams, eigenbasis_until};
 use mesh_core::{CacheKey, Correspondence, Density, LaplacianKind, MatchError, Matcher, Shape};
 use std::sync::Arc;
 
@@ -160,16 +160,23 @@ type Trial = (align::Alignment, em::Registration);
 
 /// `trials` ordered by the residual of their screening on the first
 /// `points` of Y's subsample, the smallest first.
-fn screened(refinement: &Refinement, trials: Vec<Trial>, k: usize, points: usize) -> Vec<Trial> {
+fn screened(
+    refinement: &Refinement,
+    trials: Vec<Trial>,
+    k: usize,
+    points: usize,
+    cancel: &mesh_core::Cancel,
+) -> Result<Vec<Trial>, MatchError> {
     let mut scored: Vec<(f64, Trial)> = trials
         .into_iter()
         .map(|(trial, reg)| {
-            let refined = refinement.screen(compose(&reg.r, &trial, k), points);
-            (refined.residual, (trial, reg))
+            cancel.check()?;
+            let refined = refinement.screen(compose(&reg.r, &trial, k), points)?;
+            Ok((refined.residual, (trial, reg)))
         })
-        .collect();
+        .collect::<Result<_, MatchError>>()?;
     scored.sort_by(|a, b| a.0.total_cmp(&b.0));
-    scored.into_iter().map(|(_, t)| t).collect()
+    Ok(scored.into_iter().map(|(_, t)| t).collect())
 }
 
 /// With `trials` ordered best first and the first `count` the finalists,
@@ -237,6 +244,16 @@ impl SpectralMatcher {
     /// The eigenbasis of a shape's graph Laplacian with these weights, with
     /// every eigenvector any step needs, computed once per shape (cached).
     fn basis(&self, shape: &Shape) -> Result<Arc<(Eigenbasis, usize)>, MatchError> {
+        self.basis_until(shape, &mesh_core::Cancel::never())
+    }
+
+    /// [`basis`](Self::basis), stopped once `cancel` says so (nothing is
+    /// cached then).
+    fn basis_until(
+        &self,
+        shape: &Shape,
+        cancel: &mesh_core::Cancel,
+    ) -> Result<Arc<(Eigenbasis, usize)>, MatchError> {
         let key = BasisKey {
             distance: self.params.distance,
             kind: self.kind,
@@ -251,7 +268,7 @@ impl SpectralMatcher {
             };
             let op = graph_operator(&topo, mesh.n_vertices(), &w, key.kind)?;
             let skip = op.null_space.len();
-            let b = eigenbasis(&op, &SpectrumParams::new(key.k + skip))?;
+            let b = eigenbasis_until(&op, &SpectrumParams::new(key.k + skip), cancel)?;
             Ok::<_, MatchError>((b, skip))
         })
     }
@@ -316,9 +333,11 @@ impl SpectralMatcher {
     ) -> Result<Correspondence, MatchError> {
         let p = &self.params;
         let k = p.k;
+        // The bases cached first, so that Y's eigensolver stops with the run.
+        self.basis_until(null, cancel)?;
+        self.basis_until(target, cancel)?;
         let x = self.embedding(null)?;
         let y = self.embedding(target)?;
-        cancel.check()?;
         let a = align::align(&x, &y, k, p.bins);
         // Deterministic farthest-point subsamples (in space) of both shapes.
         let (ix, iy) = (samples(null)?, samples(target)?);
@@ -332,26 +351,31 @@ impl SpectralMatcher {
         let xs = rows(&x, k, &ix, SEARCH_POINTS);
         let ys = rows(&y, k, &iy, SEARCH_POINTS);
         let searched = k.min(SEARCHED_COLUMNS);
+        let em_steps = |iterations| em::Em {
+            neighbors: p.neighbors,
+            outliers: p.outliers,
+            iterations,
+        };
         let mut trials: Vec<Trial> =
             chamfer::best_by_chamfer(&xs, &ys, k, searched, &a, p.candidates)
                 .into_iter()
                 .map(|(trial, _)| {
+                    cancel.check()?;
                     let ya = align::apply(&ys, k, &trial);
-                    let reg = em::register(&xs, &ya, k, p.neighbors, p.outliers, TRIAL_ITERATIONS);
-                    (trial, reg)
+                    let reg = em_steps(TRIAL_ITERATIONS).register(&xs, &ya, k, cancel)?;
+                    Ok((trial, reg))
                 })
-                .collect();
-        cancel.check()?;
-        let refinement = Refinement::new(self, null, target, &ix, &iy)?;
+                .collect::<Result<_, MatchError>>()?;
+        let refinement = Refinement::new(self, null, target, &ix, &iy)?.until(cancel);
         if p.screening {
             // Every trial refined a first step on the subsamples, the
             // smallest residuals going on: a short registration's
             // likelihood says little about where its refinement ends.
             if trials.len() > p.prescreened {
-                trials = screened(&refinement, trials, k, p.prescreen_points);
+                trials = screened(&refinement, trials, k, p.prescreen_points, cancel)?;
                 trials.truncate(p.prescreened);
             }
-            trials = screened(&refinement, trials, k, p.screening_points);
+            trials = screened(&refinement, trials, k, p.screening_points, cancel)?;
         } else {
             trials.sort_by(|a, b| b.1.log_likelihood.total_cmp(&a.1.log_likelihood));
         }
@@ -370,17 +394,11 @@ impl SpectralMatcher {
         let centres = rows(&y, k, &iy, SAMPLE_POINTS);
         let mut best: Option<(Refined, em::Registration)> = None;
         for (trial, short) in trials {
+            cancel.check()?;
             let ya = align::apply(&centres, k, &trial);
-            let reg = em::register_from(
-                &observations,
-                &ya,
-                k,
-                p.neighbors,
-                p.outliers,
-                p.iterations,
-                short.r,
-            );
-            let refined = refinement.run_to(compose(&reg.r, &trial, k), compare_k);
+            let reg =
+                em_steps(p.iterations).register_from(&observations, &ya, k, short.r, cancel)?;
+            let refined = refinement.run_to(compose(&reg.r, &trial, k), compare_k)?;
             if best
                 .as_ref()
                 .is_none_or(|b| refined.residual < b.0.residual)
@@ -394,7 +412,7 @@ impl SpectralMatcher {
             });
         };
         let refined = if compare_k < p.refine_k {
-            refinement.continue_past(refined, compare_k)
+            refinement.continue_past(refined, compare_k)?
         } else {
             refined
         };

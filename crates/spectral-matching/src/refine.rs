@@ -3,7 +3,7 @@
 use crate::{NearestSearch, SpectralMatcher, em, rows_of};
 use mesh_core::descent::Descent;
 use mesh_core::knn::NearestNeighbors;
-use mesh_core::{MatchError, Shape, Topology};
+use mesh_core::{Cancel, MatchError, Shape, Topology};
 use std::sync::Arc;
 
 /// The refinement in more dimensions, prepared once per pair: for each
@@ -21,6 +21,8 @@ pub struct Refinement {
     screening_k: usize,
     /// With [`NearestSearch::Descent`], what the searches need.
     descent: Option<Seeding>,
+    /// Checked at each round: a stopped run leaves the refinement.
+    cancel: Cancel,
 }
 
 /// The nearest vertices of X found by a search over X's mesh
@@ -178,7 +180,15 @@ impl Refinement {
             x_ids: ix.to_vec(),
             screening_k: p.screening_k,
             descent,
+            cancel: Cancel::never(),
         })
+    }
+
+    /// This refinement, stopped with [`MatchError::Stopped`] once `cancel`
+    /// says so.
+    pub fn until(mut self, cancel: &Cancel) -> Self {
+        self.cancel = cancel.clone();
+        self
     }
 
     /// Starting from the orthogonal transform `r` in `k` dimensions, each
@@ -187,18 +197,18 @@ impl Refinement {
     /// problem (which also orders and signs the new eigenvectors), and so on
     /// up to `refine_k`. Returns the last transform and its residual (the
     /// symmetric mean squared nearest distance between the subsamples).
-    pub fn run(&self, r: Vec<f64>) -> Refined {
+    pub fn run(&self, r: Vec<f64>) -> Result<Refined, MatchError> {
         self.refine(r, 0, usize::MAX, None, None)
     }
 
     /// [`Refinement::run`] through the stages up to dimension `dim` only.
-    pub fn run_to(&self, r: Vec<f64>, dim: usize) -> Refined {
+    pub fn run_to(&self, r: Vec<f64>, dim: usize) -> Result<Refined, MatchError> {
         self.refine(r, 0, dim, None, None)
     }
 
     /// [`Refinement::run`] on from the last stage of at most `dim`
     /// dimensions, where `refined` was found.
-    pub fn continue_past(&self, refined: Refined, dim: usize) -> Refined {
+    pub fn continue_past(&self, refined: Refined, dim: usize) -> Result<Refined, MatchError> {
         let from = self.stages.iter().rposition(|s| s.dim <= dim).unwrap_or(0);
         self.refine(refined.r, from, usize::MAX, None, Some(&refined.nearest))
     }
@@ -208,7 +218,7 @@ impl Refinement {
     /// instead of all its vertices, up to dimension `screening_k` (against
     /// all of X unless the parameters ask for screening, which builds the
     /// subsample's trees).
-    pub fn screen(&self, r: Vec<f64>, points: usize) -> Refined {
+    pub fn screen(&self, r: Vec<f64>, points: usize) -> Result<Refined, MatchError> {
         self.refine(r, 0, self.screening_k, Some(points), None)
     }
 
@@ -247,7 +257,7 @@ impl Refinement {
         last_dim: usize,
         screening: Option<usize>,
         seeds: Option<&[u32]>,
-    ) -> Refined {
+    ) -> Result<Refined, MatchError> {
         let points = screening.unwrap_or(usize::MAX);
         let nearest_of = |stage: &Stage, r: &[f64], seeds: Option<&[u32]>| -> Vec<(u32, f64)> {
             let moved = em::transform(r, stage.dim, stage.y_queries(points));
@@ -269,6 +279,7 @@ impl Refinement {
         {
             last = stage;
             for _ in 0..self.rounds {
+                self.cancel.check()?;
                 let map = ids(&nearest);
                 r = em::procrustes(&stage.x, stage.y_queries(points), stage.dim, &map);
                 nearest = nearest_of(stage, &r, Some(&map));
@@ -278,11 +289,11 @@ impl Refinement {
             |d: &[(u32, f64)]| d.iter().map(|&(_, d2)| d2).sum::<f64>() / d.len().max(1) as f64;
         let moved = em::transform(&r, last.dim, last.y_queries(points));
         let back = NearestNeighbors::new(&moved, last.dim).nearest_batch(&last.x_sub);
-        Refined {
+        Ok(Refined {
             residual: mean(&nearest) + mean(&back),
             nearest: ids(&nearest),
             r,
-        }
+        })
     }
 
     /// Every vertex of Y to the nearest vertex of X under the last

@@ -120,6 +120,14 @@ pub fn run_isolated(
         );
     };
     match got {
+        // A time-out is a limit: an answer that came after it does not count.
+        Ok(Ok(_)) if timeout.is_some_and(|t| secs > t.as_secs_f64()) => (
+            Err(Unmatched::TimedOut(format!(
+                "answered after {secs:.1} s, past its time-out of {:.1} s",
+                timeout.map_or(0.0, |t| t.as_secs_f64())
+            ))),
+            secs,
+        ),
         Ok(Ok(c)) => {
             let secs = c.reported_seconds.unwrap_or(secs);
             (Ok(c), secs)

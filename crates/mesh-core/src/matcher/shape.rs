@@ -5,7 +5,7 @@ use super::MatchError;
 use super::cache::{CacheKey, ShapeCache};
 use crate::mesh::TriMesh;
 use crate::spectral::laplacian::{LaplacianKind, Operator, laplacian};
-use crate::spectral::spectrum::{Eigenbasis, SpectrumParams, eigenbasis};
+use crate::spectral::spectrum::{Eigenbasis, SpectrumParams, eigenbasis_until};
 use crate::topology::Topology;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -119,6 +119,17 @@ impl Shape {
     /// smallest). The largest basis computed so far for each Laplacian serves every
     /// smaller request; a larger request replaces it.
     pub fn eigenbasis(&self, kind: LaplacianKind, k: usize) -> Result<Arc<Eigenbasis>, MatchError> {
+        self.eigenbasis_until(kind, k, &crate::Cancel::never())
+    }
+
+    /// [`Shape::eigenbasis`], stopped once `cancel` says so (a stopped
+    /// computation keeps nothing: the next request computes it again).
+    pub fn eigenbasis_until(
+        &self,
+        kind: LaplacianKind,
+        k: usize,
+        cancel: &crate::Cancel,
+    ) -> Result<Arc<Eigenbasis>, MatchError> {
         // Hold the lock while computing: two methods asking for the same basis at
         // once must not both compute it.
         let mut bases = self.bases.lock().unwrap_or_else(|p| p.into_inner());
@@ -128,8 +139,10 @@ impl Shape {
             return Ok(b.clone());
         }
         let op = self.operator(kind)?;
-        let b =
-            Arc::new(eigenbasis(&op, &SpectrumParams::new(k)).map_err(|e| self.blame(e.into()))?);
+        let b = Arc::new(
+            eigenbasis_until(&op, &SpectrumParams::new(k), cancel)
+                .map_err(|e| self.blame(e.into()))?,
+        );
         bases.insert(kind, b.clone());
         Ok(b)
     }

@@ -211,10 +211,12 @@ fn keep_extra(m: usize, nev: usize, b: usize) -> usize {
 }
 
 /// The `nev` largest eigenpairs of a symmetric positive semidefinite operator.
+/// `cancel` is checked before each block of the basis is expanded.
 pub fn largest_eigenpairs(
     op: &dyn SymmetricOperator,
     nev: usize,
     params: &LanczosParams,
+    cancel: &crate::Cancel,
 ) -> Result<LanczosResult> {
     let n = op.n();
     let b = params.block.max(1);
@@ -264,6 +266,7 @@ pub fn largest_eigenpairs(
     for restart in 0..=params.max_restarts {
         // Expand the basis to m columns (plus the residual block at m..m+b).
         while cur <= m {
+            cancel.check()?;
             let c0 = cur - b;
             op.apply(v.as_ref().get(.., c0..cur), w.as_mut());
             matvecs += b;
@@ -480,7 +483,7 @@ pub(crate) mod tests {
             // The fast reorthogonalization may give up on such exact
             // multiplicities (spectrum.rs then retries strictly), but it must
             // never return wrong pairs.
-            let res = match largest_eigenpairs(&op, 16, &p) {
+            let res = match largest_eigenpairs(&op, 16, &p, &crate::Cancel::never()) {
                 Ok(r) => r,
                 Err(e) if reorth == FAST_REORTH_RATIO => {
                     assert!(matches!(e, MeshError::NotConverged { .. }));

@@ -150,6 +150,16 @@ fn col_slice_mut(m: MatMut<'_, f64>, j: usize) -> &mut [f64] {
 
 /// Compute the `params.k` smallest eigenpairs of `op`.
 pub fn eigenbasis(op: &Operator, params: &SpectrumParams) -> Result<Eigenbasis> {
+    eigenbasis_until(op, params, &crate::Cancel::never())
+}
+
+/// [`eigenbasis`], stopped with [`MeshError::Stopped`] once `cancel` says
+/// so (checked at each block of the Lanczos iteration).
+pub fn eigenbasis_until(
+    op: &Operator,
+    params: &SpectrumParams,
+    cancel: &crate::Cancel,
+) -> Result<Eigenbasis> {
     params.validate()?;
     let n = op.n();
     if params.k > n {
@@ -173,7 +183,7 @@ pub fn eigenbasis(op: &Operator, params: &SpectrumParams) -> Result<Eigenbasis> 
             let (v, x) = dense(op, kk, nz)?;
             (v, x, Solver::Dense)
         } else {
-            let (v, x) = shift_invert(op, kk, params, ritz_tolerance)?;
+            let (v, x) = shift_invert(op, kk, params, ritz_tolerance, cancel)?;
             (v, x, Solver::ShiftInvertLanczos)
         };
         Ok(assemble(op, nz, &values, vectors.as_ref(), solver))
@@ -397,6 +407,7 @@ fn shift_invert(
     kk: usize,
     params: &SpectrumParams,
     ritz_tolerance: f64,
+    cancel: &crate::Cancel,
 ) -> Result<(Vec<f64>, Mat<f64>)> {
     let n = op.n();
     // s = 1e-8 * max_i L_ii / M_ii: about 1e-8 of the largest eigenvalue, so
@@ -449,9 +460,9 @@ fn shift_invert(
         reorth: STRICT_REORTH_RATIO,
         ..lanczos_params(kk, params, ritz_tolerance)
     };
-    let res = match largest_eigenpairs(&a, kk, &fast) {
+    let res = match largest_eigenpairs(&a, kk, &fast, cancel) {
         Ok(r) if orthogonality_error(r.vectors.as_ref()) <= 1e-10 => r,
-        _ => largest_eigenpairs(&a, kk, &strict)?,
+        _ => largest_eigenpairs(&a, kk, &strict, cancel)?,
     };
     // lambda = 1/theta - s, x = M^-1/2 y.
     let vals: Vec<f64> = res.values.iter().map(|t| 1.0 / t - s).collect();
