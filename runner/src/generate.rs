@@ -284,6 +284,33 @@ pub fn ensure_default(cache: Option<&Path>, params: &CreatureParams) -> Result<(
     Ok((dir, true))
 }
 
+/// `runner jitter`: the dataset `data` (or the default one) copied into
+/// `out` with every vertex moved by `scale` mean edge lengths at most.
+pub fn jitter(data: Option<&Path>, out: &Path, scale: f64, seed: u64) -> Result<serde_json::Value> {
+    let from = match data {
+        Some(d) => d.to_path_buf(),
+        None => {
+            let params = CreatureParams {
+                vertices: DEFAULT_VERTICES,
+                seed: DEFAULT_SEED,
+                version: Version::default(),
+            };
+            ensure_default(None, &params)?.0
+        }
+    };
+    let started = Instant::now();
+    let copied = dataset::jitter::copy_jittered(&from, out, scale, seed)?;
+    Ok(serde_json::json!({
+        "from": from.display().to_string(),
+        "out": out.display().to_string(),
+        "scale": scale,
+        "seed": seed,
+        "meshes": copied.meshes,
+        "others": copied.others,
+        "seconds": started.elapsed().as_secs_f64(),
+    }))
+}
+
 pub fn dataset_info(dir: &PathBuf) -> Result<serde_json::Value> {
     let d = Dataset::open(dir)?;
     Ok(serde_json::json!({

@@ -81,6 +81,25 @@ enum Command {
     /// Generate the 45 transformed shapes of a null shape, with their labels and
     /// the null's symmetry map, in the SHREC'10 layout.
     Generate(generate::GenerateArgs),
+    /// Copy a dataset with every vertex moved by a seeded random amount of
+    /// `--scale` mean edge lengths (labels and symmetry maps as they are):
+    /// the stability check of `scripts/stability.sh`.
+    Jitter {
+        /// The dataset directory (without it, the embedded default dataset).
+        #[arg(long)]
+        data: Option<PathBuf>,
+        /// Where the copy goes.
+        #[arg(long)]
+        out: PathBuf,
+        /// Each coordinate moves by a uniform amount up to this many mean
+        /// edge lengths of its mesh.
+        #[arg(long, default_value_t = 1e-9)]
+        scale: f64,
+        /// Seed of the displacements (each file's own stream follows from it
+        /// and the file's name).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
     /// List the pairs of a dataset directory and every file that cannot be used,
     /// as JSON.
     DatasetInfo {
@@ -336,6 +355,12 @@ fn main() -> ExitCode {
             out,
         } => geodesic(file, source, *method, out.as_ref()).map(|()| None),
         Command::Generate(args) => generate::run(args).map(Some),
+        Command::Jitter {
+            data,
+            out,
+            scale,
+            seed,
+        } => generate::jitter(data.as_deref(), out, *scale, *seed).map(Some),
         Command::DatasetInfo { dir } => generate::dataset_info(dir).map(Some),
         Command::DefaultDataset {
             cache,

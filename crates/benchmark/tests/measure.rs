@@ -381,3 +381,47 @@ fn estimated_pairs_are_marked_and_counted() {
         t.to_csv()
     );
 }
+
+#[test]
+fn the_footer_names_the_programs_of_the_tabulated_records() {
+    let methods = vec!["a".to_string()];
+    let expected = keys(&[1], &[Class::Isometry]);
+    let made_by = |program: &str| benchmark::sweep::Provenance {
+        data: "d".into(),
+        measure: "m".into(),
+        method: "a".into(),
+        program: program.into(),
+    };
+    let mut records: Vec<Record> = expected
+        .iter()
+        .map(|k| rec("a", &k.stem(), Some(1.0)))
+        .collect();
+    records[0].provenance = Some(made_by("benchmark 0.1.0 (x86-64-v3 kernels)"));
+    records[1].provenance = Some(made_by("benchmark 0.1.0 (x86-64-v4 kernels)"));
+    // Neither a method nor a pair outside the tables counts.
+    let mut other = rec("b", &expected[0].stem(), Some(1.0));
+    other.provenance = Some(made_by("elsewhere"));
+    records.push(other);
+    let mut outside = rec("a", "0009.isometry.1", Some(1.0));
+    outside.provenance = Some(made_by("outside"));
+    records.push(outside);
+    let t = Tables::new(&records, &methods, &expected);
+    assert_eq!(
+        t.programs,
+        [
+            "benchmark 0.1.0 (x86-64-v3 kernels)",
+            "benchmark 0.1.0 (x86-64-v4 kernels)"
+        ]
+    );
+    let md = t.to_markdown();
+    assert!(
+        md.ends_with(
+            "\nRecords made by benchmark 0.1.0 (x86-64-v3 kernels); benchmark 0.1.0 (x86-64-v4 kernels).\n"
+        ),
+        "{md}"
+    );
+    assert!(
+        t.to_latex()
+            .ends_with("% Records made by benchmark 0.1.0 (x86-64-v4 kernels).\n")
+    );
+}

@@ -12,6 +12,9 @@
 //!   from its own seed, with vertices and faces shuffled and ground-truth labels
 //!   pointing from each transformed vertex to its null vertex. The rule and
 //!   parameters of every class are in [`params`] and `docs/protocol.md`.
+//! - [`jitter`]: a copy of a dataset with every vertex moved by a tiny
+//!   seeded amount, the methods' stability check (`runner jitter`,
+//!   `scripts/stability.sh`).
 //!
 //! Classes and their modules: isometry, scale, localscale, noise and shotnoise
 //! in [`deform`] (the null's triangulation, moved); holes and micro holes in
@@ -23,6 +26,7 @@ pub mod edit;
 pub mod error;
 pub mod generate;
 pub mod holes;
+pub mod jitter;
 pub mod layout;
 pub mod null;
 pub mod params;

@@ -38,9 +38,14 @@ impl Provenance {
     }
 }
 
-/// The program as records name it.
+/// The program as records name it, with the SIMD kernels it ran on
+/// (`benchmark 0.1.0 (x86-64-v4 kernels)`).
 pub fn program() -> String {
-    format!("benchmark {}", env!("CARGO_PKG_VERSION"))
+    format!(
+        "benchmark {} ({} kernels)",
+        env!("CARGO_PKG_VERSION"),
+        mesh_core::spectral::simd_kernels()
+    )
 }
 
 /// The digest of `files` in order: each file's name and its own digest

@@ -60,6 +60,10 @@ impl Tables {
                 let _ = writeln!(s, "- {}", markdown_text(&n));
             }
         }
+        if !self.programs.is_empty() {
+            let programs: Vec<String> = self.programs.iter().map(|p| markdown_text(p)).collect();
+            let _ = writeln!(s, "\nRecords made by {}.", programs.join("; "));
+        }
         s
     }
 
@@ -169,6 +173,9 @@ impl Tables {
                     }
                 }
             }
+        }
+        for p in &self.programs {
+            let _ = writeln!(s, "% Records made by {}.", p.replace(['\n', '\r'], " "));
         }
         s
     }

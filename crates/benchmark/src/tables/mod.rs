@@ -175,6 +175,10 @@ pub struct Tables {
     /// The reading of the cells' `mean`.
     #[serde(default)]
     pub measure: Measure,
+    /// The programs (with their SIMD kernels) that made the tabulated
+    /// records, from their provenance.
+    #[serde(default)]
+    pub programs: Vec<String>,
 }
 
 impl Tables {
@@ -193,8 +197,15 @@ impl Tables {
         measure: Measure,
     ) -> Self {
         let mut scores: BTreeMap<(&str, PairKey), &Score> = BTreeMap::new();
+        let mut programs = std::collections::BTreeSet::new();
         for r in records {
             if let (Status::Ok, Some(s), Some(k)) = (r.status, &r.score, r.key()) {
+                if methods.contains(&r.method)
+                    && expected.contains(&k)
+                    && let Some(p) = &r.provenance
+                {
+                    programs.insert(p.program.clone());
+                }
                 scores.insert((r.method.as_str(), k), s);
             }
         }
@@ -292,6 +303,7 @@ impl Tables {
             winners,
             paper_winners,
             measure,
+            programs: programs.into_iter().collect(),
         }
     }
 

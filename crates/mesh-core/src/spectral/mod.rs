@@ -15,6 +15,32 @@ pub mod sparse;
 pub mod spectrum;
 pub mod tall_skinny;
 
+/// The SIMD instruction set the linear algebra runs on here (faer's
+/// kernels and [`tall_skinny`]'s, both chosen at run time): results in
+/// the last bits depend on it, so records name it.
+pub fn simd_kernels() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            "x86-64-v4"
+        } else if std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+        {
+            "x86-64-v3"
+        } else {
+            "x86-64"
+        }
+    }
+    #[cfg(target_arch = "aarch64")]
+    {
+        "aarch64"
+    }
+    #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
+    {
+        "scalar"
+    }
+}
+
 pub use cholesky::Cholesky;
 pub use laplacian::{LaplacianKind, Operator};
 pub use sparse::SparseMatrix;
