@@ -11,7 +11,7 @@
 
 use geodesics::{Engine, Method};
 use mesh_core::remesh::decimate::decimate;
-use mesh_core::sampling::{DistanceField, farthest_point_sampling};
+use mesh_core::sampling::{DistanceField, TIE_MARGIN, farthest_point_sampling_within};
 use mesh_core::{CacheKey, FaceId, MatchError, Topology, TriMesh};
 
 /// A point on a face of the coarse mesh: the face and barycentric weights.
@@ -103,7 +103,8 @@ impl Coarse {
             });
         }
         let count = samples.min(n);
-        let samples = farthest_point_sampling(&Rows { d: &d, m: n }, count, 0)?.samples;
+        let samples =
+            farthest_point_sampling_within(&Rows { d: &d, m: n }, count, 0, TIE_MARGIN)?.samples;
         Ok(Self {
             mesh: coarse,
             topo: ctopo,

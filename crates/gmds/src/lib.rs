@@ -49,7 +49,7 @@ use coarse::{Coarse, CoarseKey, Point};
 use geodesics::{Method, shape_engine};
 use match_kit::qap;
 use mesh_core::remesh::surface::Projector;
-use mesh_core::sampling::farthest_point_sampling;
+use mesh_core::sampling::{TIE_MARGIN, farthest_point_sampling_within};
 use mesh_core::{Correspondence, Density, MatchError, Matcher, Shape, SurfacePoint, VertexId};
 use std::sync::Arc;
 
@@ -132,7 +132,8 @@ impl GmdsMatcher {
         }
         // 1. Samples of Y, the first the vertex farthest from vertex 0.
         let samples: Vec<u32> =
-            farthest_point_sampling(engine.as_ref(), n + 1, 0)?.samples[1..].to_vec();
+            farthest_point_sampling_within(engine.as_ref(), n + 1, 0, TIE_MARGIN)?.samples[1..]
+                .to_vec();
         cancel.check()?;
         let mut delta = geodesics::sample_distances(&engine, &samples)?;
         if let Some(bad) = delta.iter().position(|d| !d.is_finite()) {

@@ -52,7 +52,7 @@ pub use params::LbParams;
 use geodesics::{Method, shape_engine};
 use match_kit::alignment::{Alignment, hypotheses};
 use match_kit::qap;
-use mesh_core::sampling::farthest_point_sampling;
+use mesh_core::sampling::{TIE_MARGIN, farthest_point_sampling_within};
 use mesh_core::{
     Correspondence, Density, LaplacianKind, MatchError, Matcher, Shape, SurfacePoint, VertexId,
 };
@@ -284,7 +284,8 @@ impl Matcher for LbMatcher {
             });
         }
         let samples: Vec<u32> =
-            farthest_point_sampling(engine_y.as_ref(), n + 1, 0)?.samples[1..].to_vec();
+            farthest_point_sampling_within(engine_y.as_ref(), n + 1, 0, TIE_MARGIN)?.samples[1..]
+                .to_vec();
         cancel.check()?;
         let dy_raw = geodesics::sample_distances(&engine_y, &samples)?;
         cancel.check()?;

@@ -3,7 +3,7 @@
 
 use crate::descriptor::global_point_signature;
 use geodesics::{Engine, Source};
-use mesh_core::sampling::{Euclidean, farthest_point_sampling};
+use mesh_core::sampling::{Euclidean, TIE_MARGIN, farthest_point_sampling_within};
 use mesh_core::{CacheKey, LaplacianKind, MatchError, Shape};
 
 /// The parameters [`ShapeData`] depends on: its key in the shape's cache.
@@ -71,7 +71,13 @@ impl ShapeData {
         let values = basis.values[skip..skip + dims].to_vec();
         let mesh = shape.mesh();
         let count = count.min(mesh.n_vertices());
-        let sample = farthest_point_sampling(&Euclidean::new(mesh.positions()), count, 0)?.samples;
+        let sample = farthest_point_sampling_within(
+            &Euclidean::new(mesh.positions()),
+            count,
+            0,
+            TIE_MARGIN,
+        )?
+        .samples;
         Ok(Self {
             dims,
             descriptors,

@@ -74,6 +74,32 @@ pub fn farthest_point_sampling(
     count: usize,
     first: u32,
 ) -> Result<Sampling> {
+    farthest_point_sampling_within(field, count, first, 0.0)
+}
+
+/// The relative margin under which [`farthest_point_sampling_within`]
+/// treats two distances as one: far above rounding and a 1e-9 jitter, far
+/// below any difference a shape makes.
+pub const TIE_MARGIN: f64 = 1e-6;
+
+/// [`farthest_point_sampling`] with near-ties treated as ties: the next
+/// sample is the lowest vertex id whose distance is within a relative
+/// `margin` of the farthest. On a mirror-symmetric shape the two sides'
+/// farthest vertices differ by rounding alone; with a margin well above
+/// it (1e-6 against the 1e-9 of `runner jitter`) the choice follows the
+/// shape, not its last bits.
+pub fn farthest_point_sampling_within(
+    field: &dyn DistanceField,
+    count: usize,
+    first: u32,
+    margin: f64,
+) -> Result<Sampling> {
+    if !(0.0..1.0).contains(&margin) {
+        return Err(MeshError::InvalidParameter {
+            name: "margin",
+            reason: format!("must lie in [0, 1), got {margin}"),
+        });
+    }
     let n = field.n_vertices();
     if count == 0 || count > n {
         return Err(MeshError::InvalidParameter {
@@ -112,7 +138,12 @@ pub fn farthest_point_sampling(
                     if d > best.1 { (v, d) } else { best }
                 });
         radius.push(r);
-        next = far as u32;
+        next = if margin > 0.0 && r.is_finite() {
+            let floor = r * (1.0 - margin);
+            distance.iter().position(|&d| d >= floor).unwrap_or(far) as u32
+        } else {
+            far as u32
+        };
     }
     Ok(Sampling {
         samples,
@@ -151,5 +182,27 @@ mod tests {
         assert!(farthest_point_sampling(&e, 10, 0).is_err());
         assert!(farthest_point_sampling(&e, 2, 99).is_err());
         assert_eq!(farthest_point_sampling(&e, 9, 0).unwrap().radius[8], 0.0);
+    }
+
+    #[test]
+    fn a_near_tie_goes_to_the_lower_id_whichever_side_the_rounding_favours() {
+        // A symmetric grid from its centre-line vertex 5 (of row 0): the
+        // two far corners 110 and 120 tie; moved by 1e-9 either way, the
+        // plain search follows the move, the one within a margin does not.
+        let g = shapes::grid(10, 10, 1.0);
+        let first_after = |dx: f64, margin: f64| {
+            let mut p = g.positions().to_vec();
+            p[120][0] += dx;
+            farthest_point_sampling_within(&Euclidean::new(&p), 2, 5, margin)
+                .unwrap()
+                .samples[1]
+        };
+        assert_eq!(first_after(1e-9, 0.0), 120);
+        assert_eq!(first_after(-1e-9, 0.0), 110);
+        assert_eq!(first_after(1e-9, TIE_MARGIN), 110);
+        assert_eq!(first_after(-1e-9, TIE_MARGIN), 110);
+        let e = Euclidean::new(g.positions());
+        assert!(farthest_point_sampling_within(&e, 2, 0, 1.0).is_err());
+        assert!(farthest_point_sampling_within(&e, 2, 0, f64::NAN).is_err());
     }
 }
