@@ -190,7 +190,7 @@ fn a_built_in_method_past_its_time_out_stops_and_its_record_says_so() {
 #[test]
 fn every_built_in_method_stops_by_its_own_checks_within_the_grace() {
     // A time-out inside each method's run (fm takes about 1.3 s a pair
-    // here, SM 0.6 s, LB and GMDS 0.3-0.5 s): every run that passes it
+    // here, SM 0.6 s, LB and GMDS 0.25-0.5 s): every run that passes it
     // must stop by its own checks, never be given up on.
     let dir = scratch("built-in-stops");
     let data = dir.join("data");
@@ -204,7 +204,7 @@ fn every_built_in_method_stops_by_its_own_checks_within_the_grace() {
             "--pairs-at-once",
             "1",
             "--pair-timeout",
-            "0.3",
+            "0.2",
         ])
         .arg("--data")
         .arg(&data)
@@ -226,7 +226,7 @@ fn every_built_in_method_stops_by_its_own_checks_within_the_grace() {
                     // Stopped by its own check, or answered late: either
                     // way it ended within the grace, not given up on.
                     assert!(
-                        msg == "stopped at its time-out of 0.3 s"
+                        msg == "stopped at its time-out of 0.2 s"
                             || msg.starts_with("answered after"),
                         "{method} {pair}: {msg}"
                     );
