@@ -10,7 +10,7 @@
 //! curvature and leave flat parts coarse.
 
 use geodesics::{Engine, Method};
-use mesh_core::remesh::decimate::decimate;
+use mesh_core::remesh::decimate::decimate_within;
 use mesh_core::sampling::{DistanceField, TIE_MARGIN, farthest_point_sampling_within};
 use mesh_core::{CacheKey, FaceId, MatchError, Topology, TriMesh};
 
@@ -79,7 +79,7 @@ impl Coarse {
         samples: usize,
     ) -> Result<Self, MatchError> {
         let coarse = if mesh.n_vertices() > m {
-            decimate(mesh, topo, m, 2, &mut || 0.0)?.mesh
+            decimate_within(mesh, topo, m, 2, &mut || 0.0, TIE_MARGIN)?.mesh
         } else {
             mesh.clone()
         };

@@ -41,6 +41,9 @@ struct Decimator {
     boundary: Vec<bool>,
     version: Vec<u32>,
     alive: usize,
+    /// Lengths are queued in steps of `grid` (0: exact), ties going to the
+    /// lower vertex ids.
+    grid: f64,
 }
 
 impl Decimator {
@@ -158,8 +161,13 @@ type EdgeHeap = BinaryHeap<Reverse<(u64, u32, u32, u32, u32)>>;
 /// Queue the edge `uv`, its length jittered by `jitter` in [0, 1) times 10%.
 fn push_edge(d: &Decimator, heap: &mut EdgeHeap, u: u32, v: u32, jitter: f64) {
     let l = geometry::dist(d.pos[u as usize], d.pos[v as usize]) * (1.0 + 0.1 * jitter);
+    let key = if d.grid > 0.0 {
+        (l / d.grid).round() as u64
+    } else {
+        l.to_bits()
+    };
     heap.push(Reverse((
-        l.to_bits(),
+        key,
         u,
         v,
         d.version[u as usize],
@@ -178,6 +186,23 @@ pub fn decimate(
     relax_rounds: usize,
     jitter: &mut dyn FnMut() -> f64,
 ) -> Result<Decimation> {
+    decimate_within(mesh, topo, target, relax_rounds, jitter, 0.0)
+}
+
+/// [`decimate`] with edge lengths queued in steps of `margin` mean edge
+/// lengths, each step's edges collapsed in vertex order: on a
+/// mirror-symmetric mesh the two sides' edges differ by rounding alone,
+/// and with a step well above it (`sampling::TIE_MARGIN`) the order
+/// follows the shape, but for the rare length that lies within the
+/// rounding of a step's edge.
+pub fn decimate_within(
+    mesh: &TriMesh,
+    topo: &Topology,
+    target: usize,
+    relax_rounds: usize,
+    jitter: &mut dyn FnMut() -> f64,
+    margin: f64,
+) -> Result<Decimation> {
     let n = mesh.n_vertices();
     let boundary = topo.boundary_vertices();
     let mut vf = vec![Vec::new(); n];
@@ -194,6 +219,7 @@ pub fn decimate(
         boundary,
         version: vec![0; n],
         alive: n,
+        grid: margin.max(0.0) * crate::mesh::mean_edge_length(mesh.positions(), &topo.edges),
     };
     let mut heap = EdgeHeap::new();
     for e in &topo.edges {
@@ -315,5 +341,44 @@ mod tests {
             .iter()
             .fold(f64::INFINITY, |a, &b| a.min(b));
         assert!(min > 10f64.to_radians(), "{}", min.to_degrees());
+    }
+
+    #[test]
+    fn within_a_margin_a_jittered_copy_collapses_as_the_mesh_does() {
+        // The icosphere's edges come in lengths equal up to rounding; moved
+        // by 1e-9 mean edge lengths, the exact order follows the move, the
+        // order within a margin does not.
+        let m = shapes::icosphere(3, 1.0);
+        let t = m.topology();
+        let h = m.mean_edge_length();
+        let mut z: u64 = 2010;
+        let moved: Vec<Vec3> = m
+            .positions()
+            .iter()
+            .map(|p| {
+                p.map(|x| {
+                    z = z.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+                    x + ((z >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2e-9 * h
+                })
+            })
+            .collect();
+        let jittered = m.with_positions(moved).unwrap();
+        let origins = |mesh: &TriMesh, margin: f64| {
+            decimate_within(mesh, &t, 200, 0, &mut || 0.0, margin)
+                .unwrap()
+                .origin
+        };
+        use crate::sampling::TIE_MARGIN;
+        let differ = |margin: f64| {
+            let (a, b) = (origins(&m, margin), origins(&jittered, margin));
+            a.iter().zip(&b).filter(|(x, y)| x != y).count()
+        };
+        // A length within the jitter of a step of the grid can still flip,
+        // so a few late collapses may differ (5 of 200 here, 198 exactly).
+        let (exact, within) = (differ(0.0), differ(TIE_MARGIN));
+        assert!(
+            within * 10 <= exact,
+            "{within} of 200 differ within the margin, {exact} exactly"
+        );
     }
 }
