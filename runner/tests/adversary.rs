@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{runner, stdout_of};
+use common::{record, runner, stdout_of};
 use std::path::{Path, PathBuf};
 use std::process::Output;
 use std::sync::OnceLock;
@@ -73,11 +73,6 @@ fn truth_maps(dir: &Path, pairs: &[&str]) -> PathBuf {
 
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).to_string()
-}
-
-fn record(out: &Path, method: &str, pair: &str) -> serde_json::Value {
-    let text = std::fs::read_to_string(out.join(format!("records/{method}/{pair}.json"))).unwrap();
-    serde_json::from_str(&text).unwrap()
 }
 
 #[test]

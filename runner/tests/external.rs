@@ -9,18 +9,10 @@ use std::process::{Command, Output};
 
 mod common;
 
-use common::{runner, stdout_of};
+use common::{external_fixture, record, runner, stdout_of};
 
 fn scratch(name: &str) -> PathBuf {
     common::scratch("external", name)
-}
-
-fn fixture(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../fixtures/external")
-        .join(name)
-        .display()
-        .to_string()
 }
 
 /// A methods file's entry running the fixture `script` as a dense external
@@ -28,7 +20,7 @@ fn fixture(name: &str) -> String {
 fn external_entry(name: &str, script: &str, extra: &str) -> String {
     format!(
         "[[method]]\nname = \"{name}\"\ncommand = [\"sh\", \"{}\", \"{{null}}\", \"{{target}}\", \"{{out}}\"]\ndensity = \"dense\"\n{extra}\n",
-        fixture(script)
+        external_fixture(script)
     )
 }
 
@@ -37,7 +29,7 @@ fn external_entry(name: &str, script: &str, extra: &str) -> String {
 fn identity_map(data: &Path, pair: &str, out: &Path) {
     let mesh = |stem: &str| data.join(format!("{stem}.off"));
     let made = Command::new("sh")
-        .arg(fixture("identity.sh"))
+        .arg(external_fixture("identity.sh"))
         .arg(mesh("0001.null.0"))
         .arg(mesh(pair))
         .arg(out)
@@ -58,14 +50,6 @@ fn running(pid: &str) -> bool {
         let state = stat.rsplit(')').next().unwrap_or("").trim_start();
         !state.starts_with('Z') && !state.starts_with('X')
     })
-}
-
-fn record(out: &Path, method: &str, pair: &str) -> serde_json::Value {
-    let path = out
-        .join("records")
-        .join(method)
-        .join(format!("{pair}.json"));
-    serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap()
 }
 
 /// A methods file with one external method per fixture.

@@ -7,20 +7,12 @@
 
 mod common;
 
-use common::{runner, stdout_of};
+use common::{external_fixture, record, runner, stdout_of};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 fn scratch(name: &str) -> PathBuf {
     common::scratch("stops", name)
-}
-
-fn fixture(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../fixtures/external")
-        .join(name)
-        .display()
-        .to_string()
 }
 
 /// Whether any process of group `pgid` is alive (zombies excepted).
@@ -90,7 +82,7 @@ fn sigterm_ends_a_programs_group_and_resume_finishes_the_sweep() {
     );
     let entry = format!(
         "[[method]]\nname = \"sleepy\"\ncommand = [\"sh\", \"{}\", \"{{null}}\", \"{{target}}\", \"{{out}}\"]\ndensity = \"dense\"\nenv = {{ HOLD = \"{}\", DIRS = \"{}\", GROUPS = \"{}\" }}\n",
-        fixture("sleepy.sh"),
+        external_fixture("sleepy.sh"),
         hold.display(),
         dirs.display(),
         groups.display()
@@ -176,9 +168,7 @@ fn a_built_in_method_past_its_time_out_stops_and_its_record_says_so() {
     let said = stdout_of(&run);
     assert!(said.contains("0 scored, 0 failed, 2 timed out"), "{said}");
     for pair in ["0001.isometry.1", "0001.isometry.2"] {
-        let text =
-            std::fs::read_to_string(out.join(format!("records/x-spin/{pair}.json"))).unwrap();
-        let r: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let r = record(&out, "x-spin", pair);
         assert_eq!(r["status"], "timeout");
         // Stopped by its own check, not given up on.
         let msg = r["message"].as_str().unwrap();
@@ -216,9 +206,7 @@ fn every_built_in_method_stops_by_its_own_checks_within_the_grace() {
     let mut stopped = Vec::new();
     for method in ["sm1", "sm2", "lb1", "lb2", "gmds", "fm"] {
         for pair in ["0001.isometry.1", "0001.holes.1"] {
-            let path = out.join(format!("records/{method}/{pair}.json"));
-            let r: serde_json::Value =
-                serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            let r = record(&out, method, pair);
             let msg = r["message"].as_str().unwrap_or("");
             match r["status"].as_str() {
                 Some("ok") => {}
@@ -254,7 +242,7 @@ fn a_programs_output_is_capped_and_the_record_says_how_much_it_wrote() {
     common::creature_dataset(&data, &[("1", "quadruped")]);
     let entry = format!(
         "[[method]]\nname = \"chatty\"\ncommand = [\"sh\", \"{}\", \"{{null}}\", \"{{target}}\", \"{{out}}\"]\ndensity = \"dense\"\n",
-        fixture("chatty.sh"),
+        external_fixture("chatty.sh"),
     );
     let file = methods_file(&dir, &entry);
     let out = dir.join("out");
@@ -270,8 +258,7 @@ fn a_programs_output_is_capped_and_the_record_says_how_much_it_wrote() {
             .output()
             .unwrap(),
     );
-    let text = std::fs::read_to_string(out.join("records/chatty/0001.isometry.1.json")).unwrap();
-    let r: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let r = record(&out, "chatty", "0001.isometry.1");
     assert_eq!(r["status"], "ok", "{r}");
     let diagnostic = |name: &str| {
         r["diagnostics"]

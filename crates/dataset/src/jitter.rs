@@ -64,7 +64,7 @@ pub fn copy_jittered(from: &Path, to: &Path, scale: f64, seed: u64) -> Result<Co
         file: file.to_path_buf(),
         reason: e.to_string(),
     };
-    if from.canonicalize().ok() == to.canonicalize().ok() && to.exists() {
+    if to.exists() && from.canonicalize().ok() == to.canonicalize().ok() {
         return Err(DatasetError::InvalidParameter {
             name: "out",
             reason: format!("{} is the dataset itself", to.display()),

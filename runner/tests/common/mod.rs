@@ -70,6 +70,24 @@ pub fn stdout_of(out: &Output) -> String {
     String::from_utf8_lossy(&out.stdout).to_string()
 }
 
+/// The record of `(method, pair)` in the results directory `out`.
+pub fn record(out: &Path, method: &str, pair: &str) -> serde_json::Value {
+    let path = out
+        .join("records")
+        .join(method)
+        .join(format!("{pair}.json"));
+    serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap()
+}
+
+/// The path of the external-program fixture `name` (`fixtures/external`).
+pub fn external_fixture(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../fixtures/external")
+        .join(name)
+        .display()
+        .to_string()
+}
+
 /// Run `cmd`, expect success, parse its standard output as JSON.
 pub fn json_of(cmd: &mut Command) -> serde_json::Value {
     serde_json::from_str(&stdout_of(&cmd.output().unwrap())).unwrap()

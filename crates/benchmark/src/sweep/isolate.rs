@@ -105,7 +105,7 @@ pub fn run_isolated(
             (Some(_), None) => stop_seen = Some(Instant::now()),
             (Some(_), Some(seen)) if seen.elapsed() >= STOP_GRACE => {
                 let secs = start.elapsed().as_secs_f64();
-                return (Err(given_up(cancel.stopped(), timeout)), secs);
+                return (Err(given_up(cancel.stopped())), secs);
             }
             _ => {}
         }
@@ -155,12 +155,11 @@ fn ended_by(e: MatchError) -> Unmatched {
 }
 
 /// A run given up on [`STOP_GRACE`] after it had to stop.
-fn given_up(why: Option<Stopped>, timeout: Option<Duration>) -> Unmatched {
+fn given_up(why: Option<Stopped>) -> Unmatched {
     match why {
         Some(Stopped::Interrupted) | None => Unmatched::Interrupted,
-        Some(Stopped::TimedOut { .. }) => Unmatched::TimedOut(format!(
-            "no answer within {:.1} s, and it did not stop within {:.0} s after (its thread runs on)",
-            timeout.map_or(0.0, |t| t.as_secs_f64()),
+        Some(Stopped::TimedOut { seconds }) => Unmatched::TimedOut(format!(
+            "no answer within {seconds:.1} s, and it did not stop within {:.0} s after (its thread runs on)",
             STOP_GRACE.as_secs_f64()
         )),
     }
