@@ -7,7 +7,7 @@
 //!
 //! with names `hypotheses`, `beam`, `select_size`, `k_max`, `search_radius`,
 //! `dense_rounds`, `w_comm`, `w_orient`, `w_prior`, `subsample`, `free_start`
-//! (0 or 1), `spike_ratio` (`inf` turns it off).
+//! (0 or 1), `free_orient`, `spike_ratio` (`inf` turns it off).
 
 #![allow(clippy::unwrap_used)] // an example: a failure ends it
 
@@ -40,6 +40,7 @@ fn main() {
             "w_prior" => p.w_prior = f,
             "subsample" => p.subsample = f as usize,
             "free_start" => p.free_start = f != 0.0,
+            "free_orient" => p.free_orient = f,
             "spike_ratio" => p.spike_ratio = f,
             other => panic!("unknown parameter {other}"),
         }

@@ -138,17 +138,41 @@ impl FmMatcher {
         if p.free_start {
             priors.push(None);
         }
+        // The free start's fit also commutes with the descriptors'
+        // orientation operators: without a prior, nothing else decides its
+        // left from its right.
+        let free_operators: Vec<(Mat<f64>, Mat<f64>, f64)> = if p.free_start && p.free_orient > 0.0
+        {
+            let oriented: Vec<_> = (0..e)
+                .into_par_iter()
+                .map(|c| {
+                    (
+                        spectral::orientation(null, sx, &fx, e, c, k0),
+                        spectral::orientation(target, sy, &fy, e, c, k0),
+                        p.free_orient,
+                    )
+                })
+                .collect();
+            operators.iter().cloned().chain(oriented).collect()
+        } else {
+            operators.clone()
+        };
         let starts = priors
             .into_iter()
             .map(|prior| {
                 cancel.check()?;
+                let operators = if prior.is_some() {
+                    &operators
+                } else {
+                    &free_operators
+                };
                 let c0 = fit::fit(&fit::Terms {
                     a: &a,
                     b: &b,
                     lx: &sx.values[..k0],
                     ly: &sy.values[..k0],
                     w_lap: p.w_lap,
-                    operators: &operators,
+                    operators,
                     prior,
                 })?;
                 Ok(zoomout::Iterate::start(px, py, &c0))

@@ -34,7 +34,9 @@
 //!    alignment both come out, and each of the best 4 is a separate start.
 //!    A fifth start has no prior at all (`free_start`): where the signature
 //!    search exchanges head and tail, the descriptors alone still orient the
-//!    map. Every
+//!    map; its fit also commutes with the descriptors' orientation
+//!    operators (`free_orient`, below), which tell left from right where
+//!    the descriptors of a mirror-symmetric null cannot. Every
 //!    start is refined alone, so a map cannot mix the two orientations.
 //!    Each is grown to sizes 40, 30 and 20 (`select_paths`); the start of
 //!    lowest spectral energy at each size goes on from there (a start

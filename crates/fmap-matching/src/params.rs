@@ -53,6 +53,13 @@ pub struct FmParams {
     /// (default on: it repairs the pairs where the prior's sign choice
     /// exchanges head and tail, see `docs/results.md`).
     pub free_start: bool,
+    /// Weight of the orientation term (Ren et al. 2018) in the free start's
+    /// fit alone (default 1). Without a prior, the descriptors of a
+    /// mirror-symmetric null leave the left-right part of `C` to rounding
+    /// (a 1e-9 jitter of the vertices sent the free start to another
+    /// basin on 3 of 135 default pairs); a mirror reverses the
+    /// orientation, so this term decides it.
+    pub free_orient: f64,
     /// Size to which every hypothesis is refined before the one of lowest
     /// energy goes on alone to `k_max` (default 40).
     pub select_size: usize,
@@ -218,6 +225,7 @@ impl Default for FmParams {
             beam: 6,
             hypotheses: 4,
             free_start: true,
+            free_orient: 1.0,
             select_size: 40,
             select_paths: 3,
             distortion_points: 128,
@@ -331,6 +339,7 @@ impl FmParams {
             ("w_lap", self.w_lap),
             ("w_comm", self.w_comm),
             ("w_orient", self.w_orient),
+            ("free_orient", self.free_orient),
             ("w_bijectivity", self.w_bijectivity),
             ("w_properness", self.w_properness),
             ("w_commutativity", self.w_commutativity),
@@ -473,8 +482,15 @@ mod tests {
     fn every_field_with_a_range_is_checked() {
         let d = FmParams::default();
         assert_eq!(refused(d), None);
-        let cases: [(FmParams, &str); 19] = [
+        let cases: [(FmParams, &str); 20] = [
             (FmParams { tear: 0.5, ..d }, "tear"),
+            (
+                FmParams {
+                    free_orient: -1.0,
+                    ..d
+                },
+                "free_orient",
+            ),
             (
                 FmParams {
                     reflection_scale: 0.0,

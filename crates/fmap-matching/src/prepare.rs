@@ -5,7 +5,7 @@
 use crate::spectral::Spectral;
 use crate::{FmParams, dense, outliers};
 use faer::Mat;
-use mesh_core::sampling::{Euclidean, farthest_point_sampling};
+use mesh_core::sampling::{Euclidean, TIE_MARGIN, farthest_point_sampling_within};
 use mesh_core::{CacheKey, KeyF64, MatchError, Shape};
 
 /// A shape's spectral data and subsample, computed once.
@@ -118,7 +118,12 @@ impl Prepared {
         let spectral = Spectral::new(basis_shape, k_shape, cancel)?;
         cancel.check()?;
         let count = key.subsample.min(n);
-        let s = farthest_point_sampling(&Euclidean::new(mesh.positions()), count, 0)?;
+        let s = farthest_point_sampling_within(
+            &Euclidean::new(mesh.positions()),
+            count,
+            0,
+            TIE_MARGIN,
+        )?;
         let mut members = vec![Vec::new(); count];
         for (v, &c) in s.nearest.iter().enumerate() {
             members[c as usize].push(v as u32);

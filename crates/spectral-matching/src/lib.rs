@@ -79,7 +79,7 @@ pub use refine::{Refined, Refinement};
 use embedding::ScaledColumns;
 use mesh_core::Eigenbasis;
 use mesh_core::handles::matched_without_extra_handles;
-use mesh_core::sampling::{Euclidean, farthest_point_sampling};
+use mesh_core::sampling::{Euclidean, TIE_MARGIN, farthest_point_sampling_within};
 use mesh_core::spectral::laplacian::{gaussian_edge_weights, graph_operator};
 use mesh_core::spectral::spectrum::{SpectrumParams, eigenbasis_until};
 use mesh_core::{CacheKey, Correspondence, Density, LaplacianKind, MatchError, Matcher, Shape};
@@ -108,7 +108,7 @@ pub fn samples(shape: &Shape) -> Result<Arc<Vec<u32>>, MatchError> {
         if pts.len() <= points {
             return Ok((0..pts.len() as u32).collect());
         }
-        Ok(farthest_point_sampling(&Euclidean::new(pts), points, 0)?.samples)
+        Ok(farthest_point_sampling_within(&Euclidean::new(pts), points, 0, TIE_MARGIN)?.samples)
     })
 }
 

@@ -39,12 +39,18 @@ impl Provenance {
 }
 
 /// The program as records name it, with the SIMD kernels it ran on
-/// (`benchmark 0.1.0 (x86-64-v4 kernels)`).
+/// (`benchmark 0.1.0 (x86-64-v4 kernels)`; `scripts/build-portable.sh`'s
+/// build adds `, portable build`).
 pub fn program() -> String {
     format!(
-        "benchmark {} ({} kernels)",
+        "benchmark {} ({} kernels{})",
         env!("CARGO_PKG_VERSION"),
-        mesh_core::spectral::simd_kernels()
+        mesh_core::spectral::simd_kernels(),
+        if mesh_core::spectral::PORTABLE_BUILD {
+            ", portable build"
+        } else {
+            ""
+        }
     )
 }
 

@@ -15,13 +15,17 @@ pub mod sparse;
 pub mod spectrum;
 pub mod tall_skinny;
 
+/// Whether this program was built by `scripts/build-portable.sh`: faer's
+/// and pulp's AVX-512 paths removed, so it runs x86-64-v3 kernels at most.
+pub const PORTABLE_BUILD: bool = option_env!("SHREC10_PORTABLE").is_some();
+
 /// The SIMD instruction set the linear algebra runs on here (faer's
 /// kernels and [`tall_skinny`]'s, both chosen at run time): results in
 /// the last bits depend on it, so records name it.
 pub fn simd_kernels() -> &'static str {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        if std::arch::is_x86_feature_detected!("avx512f") && !PORTABLE_BUILD {
             "x86-64-v4"
         } else if std::arch::is_x86_feature_detected!("avx2")
             && std::arch::is_x86_feature_detected!("fma")
