@@ -12,7 +12,8 @@
 //! parts' test and mending (`unmended`), fm with the start chosen at
 //! `select_size` alone (`one-path`, fm before its three paths), and fm
 //! with its subsample ZoomOut growing by 4 (`step4`, fm before it grew by
-//! 2).
+//! 2), and fm whose free start is fitted without the orientation operators
+//! (`free-unoriented`, fm before issue 54).
 //!
 //! `search-2000x100/*`: one ZoomOut map step's nearest-neighbour search
 //! on 2,000 points of 100 coordinates, in `f64` (`nearest_rows`) and in
@@ -40,7 +41,12 @@ fn bench(c: &mut Criterion) {
         step: 4,
         ..FmParams::default()
     };
+    let free_unoriented = FmParams {
+        free_orient: 0.0,
+        ..FmParams::default()
+    };
     let fm = FmMatcher::new(FmParams::default()).unwrap();
+    let free_unoriented = FmMatcher::new(free_unoriented).unwrap();
     let step4 = FmMatcher::new(step4).unwrap();
     let one_path = FmMatcher::new(one_path).unwrap();
     let k100 = FmMatcher::new(k100).unwrap();
@@ -51,6 +57,10 @@ fn bench(c: &mut Criterion) {
         ("unmended", &unmended as &dyn mesh_core::Matcher),
         ("one-path", &one_path as &dyn mesh_core::Matcher),
         ("step4", &step4 as &dyn mesh_core::Matcher),
+        (
+            "free-unoriented",
+            &free_unoriented as &dyn mesh_core::Matcher,
+        ),
     ];
     test_kit::bench::time_matchers(c, env!("CARGO_MANIFEST_DIR"), &[2, 3], &matchers);
     // The biped of version 1 at 25,000 vertices requested (31,970 made):
