@@ -73,6 +73,14 @@ impl FmMatcher {
         let k0 = p.k_init;
         let a = sx.project(&fx, e, k0);
         let b = sy.project(&fy, e, k0);
+        // The orientation operators' per-shape parts, once for all
+        // descriptors.
+        let frames = (p.w_orient > 0.0 || (p.free_start && p.free_orient > 0.0)).then(|| {
+            rayon::join(
+                || spectral::OrientationFrames::new(null, sx, k0),
+                || spectral::OrientationFrames::new(target, sy, k0),
+            )
+        });
         let operators: Vec<(Mat<f64>, Mat<f64>, f64)> = (0..e)
             .into_par_iter()
             .flat_map_iter(|c| {
@@ -84,12 +92,10 @@ impl FmMatcher {
                         p.w_comm,
                     ));
                 }
-                if p.w_orient > 0.0 {
-                    v.push((
-                        spectral::orientation(null, sx, &fx, e, c, k0),
-                        spectral::orientation(target, sy, &fy, e, c, k0),
-                        p.w_orient,
-                    ));
+                if let Some((ox, oy)) = &frames
+                    && p.w_orient > 0.0
+                {
+                    v.push((ox.operator(&fx, e, c), oy.operator(&fy, e, c), p.w_orient));
                 }
                 v
             })
@@ -141,21 +147,21 @@ impl FmMatcher {
         // The free start's fit also commutes with the descriptors'
         // orientation operators: without a prior, nothing else decides its
         // left from its right.
-        let free_operators: Vec<(Mat<f64>, Mat<f64>, f64)> = if p.free_start && p.free_orient > 0.0
-        {
-            let oriented: Vec<_> = (0..e)
-                .into_par_iter()
-                .map(|c| {
-                    (
-                        spectral::orientation(null, sx, &fx, e, c, k0),
-                        spectral::orientation(target, sy, &fy, e, c, k0),
-                        p.free_orient,
-                    )
-                })
-                .collect();
-            operators.iter().cloned().chain(oriented).collect()
-        } else {
-            operators.clone()
+        let free_operators: Vec<(Mat<f64>, Mat<f64>, f64)> = match &frames {
+            Some((ox, oy)) if p.free_start && p.free_orient > 0.0 => {
+                let oriented: Vec<_> = (0..e)
+                    .into_par_iter()
+                    .map(|c| {
+                        (
+                            ox.operator(&fx, e, c),
+                            oy.operator(&fy, e, c),
+                            p.free_orient,
+                        )
+                    })
+                    .collect();
+                operators.iter().cloned().chain(oriented).collect()
+            }
+            _ => operators.clone(),
         };
         let starts = priors
             .into_iter()

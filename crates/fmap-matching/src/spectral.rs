@@ -127,59 +127,160 @@ impl Spectral {
     }
 }
 
-/// Per-face gradient of a function given at the vertices (`u[v]`), on a face
-/// with corners `p` and unit normal `nrm` and area `area`.
-fn gradient(p: [Vec3; 3], nrm: Vec3, area: f64, u: [f64; 3]) -> Vec3 {
-    // grad u = sum_c u_c (n x e_c) / (2 A), e_c the edge opposite corner c.
-    let mut g = [0.0; 3];
-    for c in 0..3 {
-        let e = geometry::sub(p[(c + 2) % 3], p[(c + 1) % 3]);
-        g = geometry::add(g, geometry::scale(geometry::cross(nrm, e), u[c]));
-    }
-    geometry::scale(g, 1.0 / (2.0 * area))
+/// What the orientation operators of one shape share, computed once for
+/// all its descriptors: per face with positive area its corners, unit
+/// normal and area, the edge terms of its gradients, and the gradients
+/// and face means of the first `k` basis functions. Memory `O(F k)`.
+pub struct OrientationFrames {
+    faces: Vec<Frame>,
+    /// `grads[f * k + j]`: the gradient of `phi_j` on face `f`.
+    grads: Vec<Vec3>,
+    /// `means[f * k + i]`: the mean of `phi_i` over the corners of face `f`.
+    means: Vec<f64>,
+    k: usize,
 }
 
-/// The orientation operator of descriptor column `c` in the reduced basis
-/// (Ren et al. 2018): `O_ij = integral phi_i <n, grad f x grad phi_j>`, per face
-/// with the face's mean of `phi_i`. Reversing the orientation of the surface
-/// flips its sign, so a map that commutes with it preserves orientation.
-pub fn orientation(
-    shape: &Shape,
-    s: &Spectral,
-    f: &[f64],
-    e: usize,
-    c: usize,
-    k: usize,
-) -> Mat<f64> {
-    let mesh = shape.mesh();
-    let pos = mesh.positions();
-    let mut out = Mat::zeros(k, k);
-    let mut grads = vec![[0.0; 3]; k];
-    for t in mesh.faces() {
-        let p = t.map(|v| pos[v as usize]);
-        let nr = geometry::cross(geometry::sub(p[1], p[0]), geometry::sub(p[2], p[0]));
-        let len = geometry::norm(nr);
-        if len <= 0.0 {
-            continue;
+struct Frame {
+    corners: [u32; 3],
+    nrm: Vec3,
+    area: f64,
+    /// `n x e_c`, with `e_c` the edge opposite corner `c`.
+    edges: [Vec3; 3],
+}
+
+impl Frame {
+    /// The gradient of a function with values `u` at the corners:
+    /// `sum_c u_c (n x e_c) / (2 A)`.
+    fn gradient(&self, u: [f64; 3]) -> Vec3 {
+        let mut g = [0.0; 3];
+        for (e, uc) in self.edges.iter().zip(u) {
+            g = geometry::add(g, geometry::scale(*e, uc));
         }
-        let nrm = geometry::scale(nr, 1.0 / len);
-        let area = 0.5 * len;
-        let gf = gradient(p, nrm, area, t.map(|v| f[v as usize * e + c]));
-        for (j, g) in grads.iter_mut().enumerate() {
-            *g = gradient(p, nrm, area, t.map(|v| s.phi[(v as usize, j)]));
-        }
-        // Face area times gradients of two functions: unchanged by scaling.
-        let w = area;
-        let o: Vec<f64> = grads
-            .iter()
-            .map(|g| w * geometry::dot(nrm, geometry::cross(gf, *g)))
-            .collect();
-        for i in 0..k {
-            let mean_i = t.iter().map(|&v| s.phi[(v as usize, i)]).sum::<f64>() / 3.0;
-            for (j, oj) in o.iter().enumerate() {
-                out[(i, j)] += mean_i * oj;
+        geometry::scale(g, 1.0 / (2.0 * self.area))
+    }
+}
+
+impl OrientationFrames {
+    /// The frames of `shape` for the first `k` functions of its basis `s`.
+    pub fn new(shape: &Shape, s: &Spectral, k: usize) -> Self {
+        let mesh = shape.mesh();
+        let pos = mesh.positions();
+        let mut faces = Vec::new();
+        let mut grads = Vec::new();
+        let mut means = Vec::new();
+        for t in mesh.faces() {
+            let p = t.map(|v| pos[v as usize]);
+            let nr = geometry::cross(geometry::sub(p[1], p[0]), geometry::sub(p[2], p[0]));
+            let len = geometry::norm(nr);
+            if len <= 0.0 {
+                continue;
             }
+            let nrm = geometry::scale(nr, 1.0 / len);
+            let edges = [0, 1, 2]
+                .map(|c| geometry::cross(nrm, geometry::sub(p[(c + 2) % 3], p[(c + 1) % 3])));
+            let frame = Frame {
+                corners: *t,
+                nrm,
+                area: 0.5 * len,
+                edges,
+            };
+            for j in 0..k {
+                grads.push(frame.gradient(t.map(|v| s.phi[(v as usize, j)])));
+            }
+            for i in 0..k {
+                means.push(t.iter().map(|&v| s.phi[(v as usize, i)]).sum::<f64>() / 3.0);
+            }
+            faces.push(frame);
+        }
+        Self {
+            faces,
+            grads,
+            means,
+            k,
         }
     }
-    out
+
+    /// The orientation operator of descriptor column `c` of `f` (`n x e`,
+    /// row-major) in the reduced basis (Ren et al. 2018): `O_ij = integral
+    /// phi_i <n, grad f x grad phi_j>`, per face with the face's mean of
+    /// `phi_i`. Reversing the orientation of the surface flips its sign, so
+    /// a map that commutes with it preserves orientation.
+    pub fn operator(&self, f: &[f64], e: usize, c: usize) -> Mat<f64> {
+        let k = self.k;
+        let mut out = Mat::zeros(k, k);
+        let mut o = vec![0.0; k];
+        for (face, frame) in self.faces.iter().enumerate() {
+            let gf = frame.gradient(frame.corners.map(|v| f[v as usize * e + c]));
+            // Face area times gradients of two functions: unchanged by scaling.
+            let w = frame.area;
+            for (oj, g) in o.iter_mut().zip(&self.grads[face * k..(face + 1) * k]) {
+                *oj = w * geometry::dot(frame.nrm, geometry::cross(gf, *g));
+            }
+            for (i, mean_i) in self.means[face * k..(face + 1) * k].iter().enumerate() {
+                for (j, oj) in o.iter().enumerate() {
+                    out[(i, j)] += mean_i * oj;
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mesh_core::shapes;
+
+    #[test]
+    fn the_orientation_operator_changes_sign_with_the_orientation() {
+        let mesh = shapes::icosphere(2, 1.0);
+        let flipped_faces = mesh.faces().iter().map(|t| [t[0], t[2], t[1]]).collect();
+        let flipped = mesh_core::TriMesh::new(mesh.positions().to_vec(), flipped_faces)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let (k, e) = (6, 2);
+        let shape = Shape::new("x", mesh.clone());
+        let s =
+            Spectral::new(&shape, k, &mesh_core::Cancel::never()).unwrap_or_else(|e| panic!("{e}"));
+        // Two descriptors that are not symmetric about any plane.
+        let f: Vec<f64> = mesh
+            .positions()
+            .iter()
+            .flat_map(|p| [p[0] + 0.3 * p[1] * p[2], (2.0 * p[1]).sin() + p[0] * p[2]])
+            .collect();
+        let direct = OrientationFrames::new(&shape, &s, k);
+        let reversed = OrientationFrames::new(&Shape::new("x", flipped), &s, k);
+        for c in 0..e {
+            let (a, b) = (direct.operator(&f, e, c), reversed.operator(&f, e, c));
+            assert!(a.norm_max() > 1e-3, "{}", a.norm_max());
+            assert!((&a + &b).norm_max() <= 1e-12 * a.norm_max());
+            // A reference written out: per face, the area times the mean
+            // of phi_i times <n, grad f x grad phi_j>.
+            let pos = mesh.positions();
+            let mut want = Mat::<f64>::zeros(k, k);
+            for t in mesh.faces() {
+                let p = t.map(|v| pos[v as usize]);
+                let nr = geometry::cross(geometry::sub(p[1], p[0]), geometry::sub(p[2], p[0]));
+                let area = 0.5 * geometry::norm(nr);
+                let n = geometry::scale(nr, 0.5 / area);
+                let grad = |u: [f64; 3]| {
+                    (0..3).fold([0.0; 3], |g, c| {
+                        let edge = geometry::sub(p[(c + 2) % 3], p[(c + 1) % 3]);
+                        geometry::add(
+                            g,
+                            geometry::scale(geometry::cross(n, edge), u[c] / (2.0 * area)),
+                        )
+                    })
+                };
+                let gf = grad(t.map(|v| f[v as usize * e + c]));
+                for i in 0..k {
+                    let mean = t.iter().map(|&v| s.phi[(v as usize, i)]).sum::<f64>() / 3.0;
+                    for j in 0..k {
+                        let gj = grad(t.map(|v| s.phi[(v as usize, j)]));
+                        want[(i, j)] += area * mean * geometry::dot(n, geometry::cross(gf, gj));
+                    }
+                }
+            }
+            assert!((&a - &want).norm_max() <= 1e-12 * a.norm_max());
+        }
+    }
 }
