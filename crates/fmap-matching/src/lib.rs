@@ -106,7 +106,9 @@
 //! Cost per pair: the target's eigenbasis, `O(N K E)` for its descriptors,
 //! the ZoomOut and dense steps once per path, `O(P N log N)` for the
 //! distortion's fast marching from `P` points on each shape,
-//! `O(k0^6)` for the fit (and per operator, when on), `O(S^2 K)` per ZoomOut step on `S`
+//! `O(k0^6)` for the fit (and per operator, when on), `O(F k0^2)` per
+//! descriptor for the free start's orientation operators on `F` faces,
+//! `O(S^2 K)` per ZoomOut step on `S`
 //! subsample points, `O(N c K)` per dense round with `c` candidates per
 //! vertex (the vertices within the window; the `candidates_per_vertex`
 //! diagnostic). Memory `O(N K + S^2)`.

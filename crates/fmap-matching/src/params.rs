@@ -482,119 +482,35 @@ mod tests {
     fn every_field_with_a_range_is_checked() {
         let d = FmParams::default();
         assert_eq!(refused(d), None);
-        let cases: [(FmParams, &str); 20] = [
-            (FmParams { tear: 0.5, ..d }, "tear"),
+        // Each case changes one field of the defaults.
+        let cases: [(fn(&mut FmParams), &str); 20] = [
+            (|p| p.tear = 0.5, "tear"),
+            (|p| p.free_orient = -1.0, "free_orient"),
+            (|p| p.reflection_scale = 0.0, "reflection_scale"),
+            (|p| p.mend_reflected_above = -0.1, "mend_reflected_above"),
+            (|p| p.tear = f64::INFINITY, "tear"),
+            (|p| p.regrow_below = 1.5, "regrow_below"),
+            (|p| p.w_prior = f64::NAN, "w_prior"),
+            (|p| p.w_prior = -1.0, "w_prior"),
+            (|p| p.beam = 0, "beam"),
+            (|p| p.hypotheses = 0, "hypotheses"),
+            (|p| p.descriptor_k = 1, "descriptor_k"),
+            (|p| p.k_base = 1, "k_base"),
             (
-                FmParams {
-                    free_orient: -1.0,
-                    ..d
-                },
-                "free_orient",
-            ),
-            (
-                FmParams {
-                    reflection_scale: 0.0,
-                    ..d
-                },
-                "reflection_scale",
-            ),
-            (
-                FmParams {
-                    mend_reflected_above: -0.1,
-                    ..d
-                },
-                "mend_reflected_above",
-            ),
-            (
-                FmParams {
-                    tear: f64::INFINITY,
-                    ..d
-                },
-                "tear",
-            ),
-            (
-                FmParams {
-                    regrow_below: 1.5,
-                    ..d
-                },
-                "regrow_below",
-            ),
-            (
-                FmParams {
-                    w_prior: f64::NAN,
-                    ..d
-                },
-                "w_prior",
-            ),
-            (FmParams { w_prior: -1.0, ..d }, "w_prior"),
-            (FmParams { beam: 0, ..d }, "beam"),
-            (FmParams { hypotheses: 0, ..d }, "hypotheses"),
-            (
-                FmParams {
-                    descriptor_k: 1,
-                    ..d
-                },
-                "descriptor_k",
-            ),
-            (FmParams { k_base: 1, ..d }, "k_base"),
-            (
-                FmParams {
-                    vertices_per_eigenfunction: 0,
-                    ..d
-                },
+                |p| p.vertices_per_eigenfunction = 0,
                 "vertices_per_eigenfunction",
             ),
-            (
-                FmParams {
-                    subsample_k_max: d.select_size - 1,
-                    ..d
-                },
-                "subsample_k_max",
-            ),
-            (
-                FmParams {
-                    select_paths: 0,
-                    ..d
-                },
-                "select_paths",
-            ),
-            (
-                FmParams {
-                    distortion_points: 1025,
-                    ..d
-                },
-                "distortion_points",
-            ),
-            (
-                FmParams {
-                    select_margin: 1.0,
-                    ..d
-                },
-                "select_margin",
-            ),
-            (
-                FmParams {
-                    select_margin: f64::NAN,
-                    ..d
-                },
-                "select_margin",
-            ),
-            (
-                FmParams {
-                    mirrored_above: 0.0,
-                    ..d
-                },
-                "mirrored_above",
-            ),
-            (
-                FmParams {
-                    shortcut_ratio: 1.5,
-                    ..d
-                },
-                "shortcut_ratio",
-            ),
+            (|p| p.subsample_k_max = p.select_size - 1, "subsample_k_max"),
+            (|p| p.select_paths = 0, "select_paths"),
+            (|p| p.distortion_points = 1025, "distortion_points"),
+            (|p| p.select_margin = 1.0, "select_margin"),
+            (|p| p.select_margin = f64::NAN, "select_margin"),
+            (|p| p.mirrored_above = 0.0, "mirrored_above"),
+            (|p| p.shortcut_ratio = 1.5, "shortcut_ratio"),
         ];
-        for (params, field) in cases {
+        for (change, field) in cases {
+            let mut params = d;
+            change(&mut params);
             assert_eq!(refused(params), Some(field));
         }
         // The ends of the ranges are accepted.
