@@ -483,7 +483,8 @@ mod tests {
         let d = FmParams::default();
         assert_eq!(refused(d), None);
         // Each case changes one field of the defaults.
-        let cases: [(fn(&mut FmParams), &str); 20] = [
+        type Change = fn(&mut FmParams);
+        let cases: [(Change, &str); 20] = [
             (|p| p.tear = 0.5, "tear"),
             (|p| p.free_orient = -1.0, "free_orient"),
             (|p| p.reflection_scale = 0.0, "reflection_scale"),
