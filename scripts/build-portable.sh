@@ -47,7 +47,7 @@ EOF
 rm -rf "$dir/ws"
 mkdir -p "$dir/ws"
 git ls-files -z --cached --others --exclude-standard \
-  | (cd "$root" && xargs -0 cp --parents -t "$dir/ws" 2> /dev/null || true)
+  | (cd "$root" && xargs -0 cp -p --parents -t "$dir/ws" 2> /dev/null || true)
 python3 - "$dir/ws/Cargo.toml" << 'EOF'
 import pathlib, sys
 f = pathlib.Path(sys.argv[1])

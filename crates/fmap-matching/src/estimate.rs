@@ -73,14 +73,21 @@ impl FmMatcher {
         let k0 = p.k_init;
         let a = sx.project(&fx, e, k0);
         let b = sy.project(&fy, e, k0);
-        // The orientation operators' per-shape parts, once for all
-        // descriptors.
-        let frames = (p.w_orient > 0.0 || (p.free_start && p.free_orient > 0.0)).then(|| {
-            rayon::join(
-                || spectral::OrientationFrames::new(null, sx, k0),
-                || spectral::OrientationFrames::new(target, sy, k0),
-            )
-        });
+        // The descriptors' orientation operators on X and on Y, computed once
+        // when a term uses them (`w_orient` in every fit, `free_orient` in
+        // the free start's), the per-shape parts once for all descriptors.
+        let free_oriented = p.free_start && p.free_orient > 0.0;
+        let orientation: Option<Vec<(Mat<f64>, Mat<f64>)>> = (p.w_orient > 0.0 || free_oriented)
+            .then(|| {
+                let (ox, oy) = rayon::join(
+                    || spectral::OrientationFrames::new(null, sx, k0),
+                    || spectral::OrientationFrames::new(target, sy, k0),
+                );
+                (0..e)
+                    .into_par_iter()
+                    .map(|c| (ox.operator(&fx, e, c), oy.operator(&fy, e, c)))
+                    .collect()
+            });
         let operators: Vec<(Mat<f64>, Mat<f64>, f64)> = (0..e)
             .into_par_iter()
             .flat_map_iter(|c| {
@@ -92,10 +99,11 @@ impl FmMatcher {
                         p.w_comm,
                     ));
                 }
-                if let Some((ox, oy)) = &frames
+                if let Some(oriented) = &orientation
                     && p.w_orient > 0.0
                 {
-                    v.push((ox.operator(&fx, e, c), oy.operator(&fy, e, c), p.w_orient));
+                    let (ox, oy) = &oriented[c];
+                    v.push((ox.clone(), oy.clone(), p.w_orient));
                 }
                 v
             })
@@ -147,20 +155,16 @@ impl FmMatcher {
         // The free start's fit also commutes with the descriptors'
         // orientation operators: without a prior, nothing else decides its
         // left from its right.
-        let free_operators: Vec<(Mat<f64>, Mat<f64>, f64)> = match &frames {
-            Some((ox, oy)) if p.free_start && p.free_orient > 0.0 => {
-                let oriented: Vec<_> = (0..e)
-                    .into_par_iter()
-                    .map(|c| {
-                        (
-                            ox.operator(&fx, e, c),
-                            oy.operator(&fy, e, c),
-                            p.free_orient,
-                        )
-                    })
-                    .collect();
-                operators.iter().cloned().chain(oriented).collect()
-            }
+        let free_operators: Vec<(Mat<f64>, Mat<f64>, f64)> = match &orientation {
+            Some(oriented) if free_oriented => operators
+                .iter()
+                .cloned()
+                .chain(
+                    oriented
+                        .iter()
+                        .map(|(ox, oy)| (ox.clone(), oy.clone(), p.free_orient)),
+                )
+                .collect(),
             _ => operators.clone(),
         };
         let starts = priors
