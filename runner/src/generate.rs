@@ -10,7 +10,7 @@ use std::time::Instant;
 
 /// Arguments of `runner generate`.
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("source").required(true).args(["null", "creature", "default"])))]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["null", "creature", "default", "zoo"])))]
 pub struct GenerateArgs {
     /// The null shape (OFF, OBJ or PLY): a manifold of one component.
     #[arg(long)]
@@ -22,11 +22,20 @@ pub struct GenerateArgs {
     /// The embedded default dataset: the three creatures as shapes 0001-0003.
     #[arg(long)]
     default: bool,
-    /// Target vertex count of a creature (the nearest its subdivision reaches).
-    #[arg(long, default_value_t = DEFAULT_VERTICES)]
-    vertices: usize,
-    /// The shape id, `NNNN` in the file names (not with --default).
-    #[arg(long, required_unless_present = "default")]
+    /// The validation zoo: creatures of seeded body plans (`--zoo-size` of
+    /// them, shapes 0001, 0002, ...), each with five seeded poses as its
+    /// isometry class; the methods are not tuned on it.
+    #[arg(long)]
+    zoo: bool,
+    /// How many creatures the zoo holds.
+    #[arg(long, default_value_t = creatures::zoo::ZOO_SIZE, requires = "zoo")]
+    zoo_size: usize,
+    /// Target vertex count of a creature (the nearest its subdivision
+    /// reaches) [default: 3000, with --zoo 5000].
+    #[arg(long)]
+    vertices: Option<usize>,
+    /// The shape id, `NNNN` in the file names (not with --default or --zoo).
+    #[arg(long, required_unless_present_any = ["default", "zoo"])]
     id: Option<u16>,
     /// Five poses sharing the null's vertex order, for the isometry class
     /// (strengths 1..5); without them, synthetic bends of the null.
@@ -48,6 +57,9 @@ pub struct GenerateArgs {
     asymmetric: bool,
 }
 
+/// Target vertex count of the zoo's creatures (each gets the nearest its
+/// subdivision reaches: 2,594 to 9,858 with the default seed).
+pub const ZOO_VERTICES: usize = 5000;
 /// Vertex count of the default dataset's creatures (the nearest the
 /// subdivision reaches: biped 4,322 (3,554 in version 1), quadruped 3,842,
 /// longneck 4,578).
@@ -138,6 +150,28 @@ fn generate_creature(
     Ok(report)
 }
 
+/// The zoo's first `size` members as shapes 1, 2, ... into `out`.
+fn write_zoo(params: &CreatureParams, size: usize, out: &Path) -> Result<Vec<serde_json::Value>> {
+    (0..size)
+        .map(|i| {
+            let built = creatures::zoo::build(i, params)?;
+            let plan = creatures::zoo::Plan::new(params.seed, i);
+            let id = u16::try_from(i + 1).context("--zoo-size: at most 9999 shapes")?;
+            let mut report = generate_shape(
+                &built.name,
+                built.null,
+                Some(built.poses),
+                id,
+                out,
+                params.seed,
+                false,
+            )?;
+            report["plan"] = serde_json::json!(format!("{plan:?}"));
+            Ok(report)
+        })
+        .collect()
+}
+
 /// Write the default dataset (the three creatures as shapes 1, 2, 3) into `out`.
 pub fn write_default(params: &CreatureParams, out: &Path) -> Result<Vec<serde_json::Value>> {
     Creature::ALL
@@ -149,10 +183,26 @@ pub fn write_default(params: &CreatureParams, out: &Path) -> Result<Vec<serde_js
 
 pub fn run(a: &GenerateArgs) -> Result<serde_json::Value> {
     let params = CreatureParams {
-        vertices: a.vertices,
+        vertices: a.vertices.unwrap_or(if a.zoo {
+            ZOO_VERTICES
+        } else {
+            DEFAULT_VERTICES
+        }),
         seed: a.seed,
         version: a.dataset_version,
     };
+    if a.zoo {
+        if !(1..=9999).contains(&a.zoo_size) {
+            bail!("--zoo-size: {} creatures; give 1 to 9999", a.zoo_size);
+        }
+        let start = Instant::now();
+        let shapes = write_zoo(&params, a.zoo_size, &a.out)?;
+        return Ok(serde_json::json!({
+            "out": a.out.display().to_string(),
+            "zoo": shapes,
+            "seconds": start.elapsed().as_secs_f64(),
+        }));
+    }
     if a.default {
         let start = Instant::now();
         let shapes = write_default(&params, &a.out)?;
@@ -327,16 +377,23 @@ pub fn dataset_info(dir: &PathBuf) -> Result<serde_json::Value> {
 
 /// Arguments of `runner render`.
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("what").required(true).args(["files", "creature"])))]
+#[command(group(clap::ArgGroup::new("what").required(true).args(["files", "creature", "zoo"])))]
 pub struct RenderArgs {
     /// Meshes to draw side by side.
     files: Vec<PathBuf>,
     /// Draw a creature and its five poses instead.
     #[arg(long)]
     creature: Option<Creature>,
-    /// Target vertex count of the creature.
-    #[arg(long, default_value_t = DEFAULT_VERTICES)]
-    vertices: usize,
+    /// Draw member N of the validation zoo (1, 2, ...; `runner generate
+    /// --zoo`'s shape N) and its five poses instead.
+    #[arg(long, value_name = "N")]
+    zoo: Option<usize>,
+    /// Seed of the zoo (as `runner generate --zoo --seed`).
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    seed: u64,
+    /// Target vertex count of the creature [default: 3000, with --zoo 5000].
+    #[arg(long)]
+    vertices: Option<usize>,
     /// Version of the creature.
     #[arg(long, default_value_t = Version::default())]
     dataset_version: Version,
@@ -350,18 +407,22 @@ pub struct RenderArgs {
 
 pub fn render(a: &RenderArgs) -> Result<serde_json::Value> {
     io::Output::resolve(&a.out)?;
-    let meshes: Vec<TriMesh> = match a.creature {
-        Some(c) => {
-            let b = creatures::build(
-                c,
-                &CreatureParams {
-                    vertices: a.vertices,
-                    seed: DEFAULT_SEED,
-                    version: a.dataset_version,
-                },
-            )?;
-            std::iter::once(b.null).chain(b.poses).collect()
-        }
+    let params = |vertices, seed| CreatureParams {
+        vertices: a.vertices.unwrap_or(vertices),
+        seed,
+        version: a.dataset_version,
+    };
+    let built = match (a.creature, a.zoo) {
+        (Some(c), _) => Some(creatures::build(
+            c,
+            &params(DEFAULT_VERTICES, DEFAULT_SEED),
+        )?),
+        (None, Some(0)) => bail!("--zoo: members are numbered from 1"),
+        (None, Some(n)) => Some(creatures::zoo::build(n - 1, &params(ZOO_VERTICES, a.seed))?),
+        (None, None) => None,
+    };
+    let meshes: Vec<TriMesh> = match built {
+        Some(b) => std::iter::once(b.null).chain(b.poses).collect(),
         None => a
             .files
             .iter()

@@ -189,6 +189,45 @@ fn generate_writes_a_dataset_that_dataset_info_reads() {
 }
 
 #[test]
+fn generate_zoo_writes_the_members_as_shapes_with_their_poses() {
+    let dir = scratch("generate-zoo");
+    let v = json_of(
+        runner()
+            .args([
+                "generate",
+                "--zoo",
+                "--zoo-size",
+                "2",
+                "--vertices",
+                "2000",
+                "--out",
+            ])
+            .arg(&dir),
+    );
+    let zoo = v["zoo"].as_array().unwrap();
+    assert_eq!(zoo.len(), 2);
+    for (member, id) in zoo.iter().zip(["0001", "0002"]) {
+        assert_eq!(member["id"], id);
+        assert_eq!(member["shapes"], 45);
+        assert_eq!(member["symmetry"], "mirror");
+        assert_eq!(member["isometry"].as_array().unwrap().len(), 5);
+        assert!(member["null"].as_str().unwrap().starts_with("zoo0"));
+    }
+    let info = json_of(runner().arg("dataset-info").arg(&dir));
+    assert_eq!(info["pairs"].as_array().unwrap().len(), 90);
+    assert_eq!(info["problems"].as_array().unwrap().len(), 0);
+    let out = runner()
+        .args(["generate", "--zoo", "--zoo-size", "0", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("--zoo-size"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn generate_refuses_unusable_nulls_in_one_line() {
     let dir = scratch("generate-bad");
     let out = runner()

@@ -45,14 +45,14 @@ fn mirror_block(
     }
 }
 
-struct Builder {
+pub(crate) struct Builder {
     cage: Cage,
     chains: Vec<&'static str>,
     n: [usize; 3],
 }
 
 impl Builder {
-    fn new(lo: Vec3, hi: Vec3, n: [usize; 3], shape: impl Fn(Vec3) -> Vec3) -> Self {
+    pub(crate) fn new(lo: Vec3, hi: Vec3, n: [usize; 3], shape: impl Fn(Vec3) -> Vec3) -> Self {
         Self {
             cage: Cage::torso(lo, hi, n, shape),
             chains: Vec::new(),
@@ -61,7 +61,7 @@ impl Builder {
     }
 
     /// A chain on the symmetry plane (its block and steps must be symmetric).
-    fn centre(
+    pub(crate) fn centre(
         &mut self,
         name: &'static str,
         side: Side,
@@ -76,7 +76,7 @@ impl Builder {
     }
 
     /// A right-hand chain and its mirror image (`name.r`, `name.l`).
-    fn pair(
+    pub(crate) fn pair(
         &mut self,
         names: [&'static str; 2],
         side: Side,
@@ -98,7 +98,7 @@ impl Builder {
         self.cage.extrude(&region, id + 1, &mirrored);
     }
 
-    fn done(self) -> Body {
+    pub(crate) fn done(self) -> Body {
         Body {
             cage: self.cage,
             chains: self.chains,
@@ -109,7 +109,7 @@ impl Builder {
 /// A rounded box: each point of the box `[lo, hi]` moved `amount` of the way
 /// to its image under the cube-to-ball map (which sends the box onto its
 /// inscribed ellipsoid and keeps the grid's symmetry).
-fn rounded(lo: Vec3, hi: Vec3, amount: f64) -> impl Fn(Vec3) -> Vec3 {
+pub(crate) fn rounded(lo: Vec3, hi: Vec3, amount: f64) -> impl Fn(Vec3) -> Vec3 {
     move |p: Vec3| {
         let c: Vec3 = std::array::from_fn(|k| 0.5 * (lo[k] + hi[k]));
         let h: Vec3 = std::array::from_fn(|k| 0.5 * (hi[k] - lo[k]));
@@ -125,7 +125,7 @@ fn rounded(lo: Vec3, hi: Vec3, amount: f64) -> impl Fn(Vec3) -> Vec3 {
     }
 }
 
-fn steps(dir: Vec3, len: f64, scales: &[f64]) -> Vec<Step> {
+pub(crate) fn steps(dir: Vec3, len: f64, scales: &[f64]) -> Vec<Step> {
     scales.iter().map(|&s| Step::new(dir, len, s)).collect()
 }
 

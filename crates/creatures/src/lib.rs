@@ -21,12 +21,15 @@
 //!
 //! The bodies have versions ([`Version`]): a version and a seed give the
 //! same creatures again, so a dataset made of them stays reproducible when
-//! a later version changes a body.
+//! a later version changes a body. The validation zoo ([`zoo`]) draws
+//! further creatures from seeded body plans, for judging methods on shapes
+//! they were not tuned on.
 
 pub mod body;
 pub mod cage;
 pub mod pose;
 pub mod subdivide;
+pub mod zoo;
 
 use mesh_core::geometry::{self, Vec3};
 use mesh_core::knn::NearestNeighbors;
@@ -204,8 +207,8 @@ impl CreatureParams {
 /// A built creature.
 #[derive(Clone, Debug)]
 pub struct Built {
-    /// Which creature.
-    pub creature: Creature,
+    /// Its name (a creature's, or a zoo member's: [`zoo::Plan::name`]).
+    pub name: String,
     /// The null shape.
     pub null: TriMesh,
     /// The five poses, on the null's triangulation.
@@ -296,8 +299,28 @@ fn symmetrize(pos: &mut [Vec3], tolerance: f64) -> Result<(), MeshError> {
 /// Build `creature` and its poses.
 pub fn build(creature: Creature, params: &CreatureParams) -> Result<Built, MeshError> {
     params.validate()?;
-    let mut body = creature.body(params.version);
-    let mut rng = SplitMix(params.seed ^ (creature as u64).wrapping_mul(0xA24B_AED4_963E_E407));
+    let rng = SplitMix(params.seed ^ (creature as u64).wrapping_mul(0xA24B_AED4_963E_E407));
+    build_body(
+        creature.name().to_string(),
+        creature.body(params.version),
+        &creature.poses(),
+        creature.size(),
+        rng,
+        params,
+    )
+}
+
+/// `body` stretched by the seed's variations, subdivided to
+/// `params.vertices`, made exactly symmetric and scaled to `size`, and
+/// posed in each of `poses` (each angle varied by the seed).
+fn build_body(
+    name: String,
+    mut body: body::Body,
+    poses: &[pose::Pose],
+    size: f64,
+    mut rng: SplitMix,
+    params: &CreatureParams,
+) -> Result<Built, MeshError> {
     let stretch = [
         rng.around_one(0.03),
         rng.around_one(0.03),
@@ -318,28 +341,27 @@ pub fn build(creature: Creature, params: &CreatureParams) -> Result<Built, MeshE
     symmetrize(&mut pos, 1e-6 * h.max(1e-300))?;
     let faces = subdivide::triangulate(&scheme.quads, &pos);
     let null = TriMesh::new(pos, faces.clone())?;
-    let factor = creature.size() / null.area().sqrt();
+    let factor = size / null.area().sqrt();
     let scale =
         |p: Vec<Vec3>| -> Vec<Vec3> { p.into_iter().map(|q| geometry::scale(q, factor)).collect() };
     let null = null.with_positions(scale(null.positions().to_vec()))?;
-    let mut poses = Vec::new();
+    let mut posed = Vec::new();
     let mut pose_names = Vec::new();
-    for pose in creature.poses() {
+    for pose in poses {
         let amplitude: Vec<f64> = pose.turns.iter().map(|_| rng.around_one(0.15)).collect();
-        let cage_pos = pose::posed(&body, &pose, &amplitude).map_err(|reason| {
-            MeshError::InvalidParameter {
+        let cage_pos =
+            pose::posed(&body, pose, &amplitude).map_err(|reason| MeshError::InvalidParameter {
                 name: "pose",
                 reason,
-            }
-        })?;
+            })?;
         let p = scale(scheme.apply(&cage_pos));
-        poses.push(TriMesh::new(p, faces.clone())?);
+        posed.push(TriMesh::new(p, faces.clone())?);
         pose_names.push(pose.name);
     }
     Ok(Built {
-        creature,
+        name,
         null,
-        poses,
+        poses: posed,
         pose_names,
         scheme: (levels, split),
     })

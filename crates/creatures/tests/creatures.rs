@@ -1,10 +1,12 @@
-//! Every creature at two resolutions: a closed genus-0 manifold of one
-//! component, exactly mirror-symmetric, well-shaped, TOSCA-sized; its poses
-//! share its vertices and triangulation and are nearly isometric.
+//! Every creature and every member of the validation zoo at two
+//! resolutions: a closed genus-0 manifold of one component, exactly
+//! mirror-symmetric, well-shaped, TOSCA-sized; its poses share its vertices
+//! and triangulation and are nearly isometric.
 
 #![allow(clippy::unwrap_used)] // test helpers: a failure is a failed test
 
-use creatures::{Creature, CreatureParams, build};
+use creatures::zoo::{self, Plan, Stance, ZOO_SIZE};
+use creatures::{Built, Creature, CreatureParams, build};
 use mesh_core::geometry;
 use mesh_core::symmetry::{Axis, mirror_map};
 
@@ -16,13 +18,25 @@ fn params(vertices: usize) -> CreatureParams {
     }
 }
 
+/// The three creatures at `vertices` and the zoo's members at
+/// `zoo_vertices`, each with its target count. (A zoo member's cage can be
+/// finer than a creature's, so that one subdivision step already gives up
+/// to 7,138 vertices: the zoo is made at 5,000 by default.)
+fn everything(vertices: usize, zoo_vertices: usize) -> Vec<(Built, usize)> {
+    let (p, z) = (params(vertices), params(zoo_vertices));
+    Creature::ALL
+        .iter()
+        .map(|&c| (build(c, &p).unwrap(), vertices))
+        .chain((0..ZOO_SIZE).map(|i| (zoo::build(i, &z).unwrap(), zoo_vertices)))
+        .collect()
+}
+
 #[test]
 fn every_creature_is_a_symmetric_well_shaped_sphere() {
-    for vertices in [3000, 12000] {
-        for c in Creature::ALL {
-            let b = build(c, &params(vertices)).unwrap();
+    for (creatures, zoo) in [(3000, 5000), (12000, 20000)] {
+        for (b, vertices) in everything(creatures, zoo) {
             let m = &b.null;
-            let what = format!("{c} at {vertices}");
+            let what = format!("{} at {vertices}", b.name);
             let n = m.n_vertices() as f64;
             assert!(
                 n > 0.5 * vertices as f64 && n < 2.0 * vertices as f64,
@@ -69,8 +83,8 @@ fn every_creature_is_a_symmetric_well_shaped_sphere() {
 
 #[test]
 fn poses_share_the_triangulation_and_are_nearly_isometric() {
-    for c in Creature::ALL {
-        let b = build(c, &params(3000)).unwrap();
+    for (b, _) in everything(3000, 5000) {
+        let c = &b.name;
         let t = b.null.topology();
         assert_eq!(b.poses.len(), 5);
         let mut distinct = Vec::new();
@@ -92,7 +106,8 @@ fn poses_share_the_triangulation_and_are_nearly_isometric() {
                 .zip(b.null.positions())
                 .map(|(a, b)| geometry::dist(*a, *b))
                 .fold(0.0, f64::max);
-            assert!(moved > 0.1 * c.size(), "{c} {name}: largest move {moved}");
+            let size = b.null.area().sqrt();
+            assert!(moved > 0.1 * size, "{c} {name}: largest move {moved}");
             distinct.push(p.positions()[0]);
         }
         for i in 0..5 {
@@ -232,4 +247,27 @@ fn the_quadruped_of_version_3_has_a_head_and_version_2_stays_as_it_was() {
     assert!(z3 > z2 + 0.4, "{z3}");
     // The same chains, so the poses still apply.
     assert_eq!(v2.poses.len(), v3.poses.len());
+}
+
+#[test]
+fn the_zoo_holds_every_body_plan_and_its_seed_decides_it() {
+    let plans: Vec<Plan> = (0..ZOO_SIZE).map(|i| Plan::new(2010, i)).collect();
+    let count = |f: &dyn Fn(&Plan) -> bool| plans.iter().filter(|p| f(p)).count();
+    assert_eq!(count(&|p| p.stance == Stance::Upright), 3);
+    assert_eq!(count(&|p| p.leg_pairs == 2), 6);
+    assert_eq!(count(&|p| p.leg_pairs == 3), 3);
+    assert!(count(&|p| p.arms) >= 3);
+    assert!(count(&|p| p.tail > 0) >= 1 && count(&|p| p.tail == 0) >= 1);
+    let mut names: Vec<String> = plans.iter().map(Plan::name).collect();
+    names.sort();
+    names.dedup();
+    assert_eq!(names.len(), ZOO_SIZE);
+    // The same seed, the same member to the last bit; another seed, another.
+    let p = params(3000);
+    let (a, b) = (zoo::build(4, &p).unwrap(), zoo::build(4, &p).unwrap());
+    assert_eq!(a.null, b.null);
+    assert_eq!(a.poses, b.poses);
+    let other = zoo::build(4, &CreatureParams { seed: 7, ..p }).unwrap();
+    assert_ne!(a.null.positions(), other.null.positions());
+    assert_ne!(Plan::new(2010, 4), Plan::new(7, 4));
 }
