@@ -60,6 +60,11 @@ pub struct GenerateArgs {
 /// Target vertex count of the zoo's creatures (each gets the nearest its
 /// subdivision reaches: 2,594 to 9,858 with the default seed).
 pub const ZOO_VERTICES: usize = 5000;
+/// `--vertices`, or its default: the zoo's or the creatures'.
+fn target_vertices(vertices: Option<usize>, zoo: bool) -> usize {
+    vertices.unwrap_or(if zoo { ZOO_VERTICES } else { DEFAULT_VERTICES })
+}
+
 /// Vertex count of the default dataset's creatures (the nearest the
 /// subdivision reaches: biped 4,322 (3,554 in version 1), quadruped 3,842,
 /// longneck 4,578).
@@ -183,11 +188,7 @@ pub fn write_default(params: &CreatureParams, out: &Path) -> Result<Vec<serde_js
 
 pub fn run(a: &GenerateArgs) -> Result<serde_json::Value> {
     let params = CreatureParams {
-        vertices: a.vertices.unwrap_or(if a.zoo {
-            ZOO_VERTICES
-        } else {
-            DEFAULT_VERTICES
-        }),
+        vertices: target_vertices(a.vertices, a.zoo),
         seed: a.seed,
         version: a.dataset_version,
     };
@@ -388,7 +389,8 @@ pub struct RenderArgs {
     /// --zoo`'s shape N) and its five poses instead.
     #[arg(long, value_name = "N")]
     zoo: Option<usize>,
-    /// Seed of the zoo (as `runner generate --zoo --seed`).
+    /// Seed of the creature's or the zoo member's variations (as `runner
+    /// generate --seed`).
     #[arg(long, default_value_t = DEFAULT_SEED)]
     seed: u64,
     /// Target vertex count of the creature [default: 3000, with --zoo 5000].
@@ -407,18 +409,15 @@ pub struct RenderArgs {
 
 pub fn render(a: &RenderArgs) -> Result<serde_json::Value> {
     io::Output::resolve(&a.out)?;
-    let params = |vertices, seed| CreatureParams {
-        vertices: a.vertices.unwrap_or(vertices),
-        seed,
+    let params = CreatureParams {
+        vertices: target_vertices(a.vertices, a.zoo.is_some()),
+        seed: a.seed,
         version: a.dataset_version,
     };
     let built = match (a.creature, a.zoo) {
-        (Some(c), _) => Some(creatures::build(
-            c,
-            &params(DEFAULT_VERTICES, DEFAULT_SEED),
-        )?),
+        (Some(c), _) => Some(creatures::build(c, &params)?),
         (None, Some(0)) => bail!("--zoo: members are numbered from 1"),
-        (None, Some(n)) => Some(creatures::zoo::build(n - 1, &params(ZOO_VERTICES, a.seed))?),
+        (None, Some(n)) => Some(creatures::zoo::build(n - 1, &params)?),
         (None, None) => None,
     };
     let meshes: Vec<TriMesh> = match built {

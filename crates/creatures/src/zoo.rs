@@ -25,6 +25,9 @@ use mesh_core::geometry::Vec3;
 /// How many creatures `runner generate --zoo` makes by default.
 pub const ZOO_SIZE: usize = 12;
 
+/// The joint of an arm's elbow (see [`Plan::arm`]'s steps).
+const ELBOW: u16 = 4;
+
 /// How a zoo creature stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stance {
@@ -169,9 +172,19 @@ impl Plan {
         format!("zoo{:02}-{kind}", self.index + 1)
     }
 
-    /// The knee (or elbow) joint of a limb: the end of its first half.
+    /// The knee joint of a leg: the end of its first half.
     pub fn knee(&self) -> u16 {
         (self.leg_segments / 2) as u16
+    }
+
+    /// The joint where `limb` bends: an arm's elbow ([`ELBOW`]), else the
+    /// leg's knee.
+    fn bend(&self, limb: &str) -> u16 {
+        if limb.starts_with("arm") {
+            ELBOW
+        } else {
+            self.knee()
+        }
     }
 
     /// One leg's steps from the torso down: the segments, tapering, the
@@ -230,7 +243,8 @@ impl Plan {
         tail
     }
 
-    /// The arm's steps: out from the shoulder, down to the elbow, forward.
+    /// The arm's steps: out from the shoulder, down to the elbow (the end of
+    /// the fourth step, [`ELBOW`]), forward.
     fn arm(&self) -> Vec<Step> {
         let mut arm = vec![Step::new([1.0, 0.2, 0.2], 6.0, 0.6)];
         arm.extend(steps([0.3, -1.0, 0.1], 9.0, &[0.95, 0.95, 0.92]));
@@ -316,28 +330,22 @@ impl Plan {
     /// the neck and the tail turn about `y` or nod about `x` (15-40).
     fn poses(&self, body: &Body, rng: &mut SplitMix) -> Vec<Pose> {
         const NAMES: [&str; 5] = ["pose 1", "pose 2", "pose 3", "pose 4", "pose 5"];
-        let chains: Vec<&'static str> = body.chains.clone();
         NAMES
             .iter()
             .map(|&name| {
                 let count = rng.between(2, 4);
                 let mut turns: Vec<Turn> = Vec::new();
                 while turns.len() < count {
-                    let chain = chains[rng.between(0, chains.len() - 1)];
+                    let chain = body.chains[rng.between(0, body.chains.len() - 1)];
                     let limb = chain.contains('.');
                     let turn = if limb {
                         let at_knee = rng.chance(0.35);
                         let (ring, axis, degrees) = if at_knee {
-                            (self.knee(), [1.0, 0.0, 0.0], rng.uniform(20.0, 60.0))
+                            (self.bend(chain), [1.0, 0.0, 0.0], rng.uniform(20.0, 60.0))
                         } else if rng.chance(0.75) {
                             (0, [1.0, 0.0, 0.0], rng.uniform(20.0, 55.0))
                         } else {
                             (0, [0.0, 0.0, 1.0], rng.uniform(10.0, 25.0))
-                        };
-                        let ring = if chain.starts_with("arm") && at_knee {
-                            4
-                        } else {
-                            ring
                         };
                         Turn {
                             chain,
@@ -378,8 +386,8 @@ pub fn build(index: usize, params: &CreatureParams) -> Result<Built, MeshError> 
     let plan = Plan::new(params.seed, index);
     let body = plan.body();
     let mut rng = generator(params.seed, index);
-    // The plan drew from the same generator: the poses take the draws after
-    // a fixed number, so a plan's change of one field keeps the others'.
+    // The plan drew its fields from the same generator, fewer than 64 draws:
+    // the poses start after 64, so the plan's draws never reach into them.
     for _ in 0..64 {
         rng.next();
     }
