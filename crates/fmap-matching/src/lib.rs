@@ -119,6 +119,7 @@ pub mod dense;
 pub mod distortion;
 pub mod estimate;
 pub mod fit;
+pub mod orientation;
 pub mod outliers;
 pub mod params;
 pub mod precise;
@@ -252,11 +253,12 @@ impl FmMatcher {
             None => (null, target),
         };
         cancel.check()?;
-        let mut estimates = self.functional_maps(null, target, cancel)?;
+        let (mut estimates, fields) = self.functional_maps_and_fields(null, target, cancel)?;
         let p = &self.params;
         let x = self.prepared(null)?;
         let y = self.prepared(target)?;
-        let refinement = refine::Refinement::new(null, target, &x, &y, p, cancel)?;
+        let refinement = refine::Refinement::new(null, target, &x, &y, p, cancel)?
+            .with_fields(fields.as_ref().filter(|_| p.orient_dense));
         // Before the costly comparison, the paths that are the first's
         // mirror image dropped.
         let mut mirrored_paths = 0;
