@@ -84,8 +84,8 @@ impl Matcher for Probe {
             Run::Settled(n) => rounds.settle(truth.clone(), n)?.0,
             Run::Zoomed { size, step } => {
                 let (px, py) = (x.phi_sample.as_ref(), y.phi_sample.as_ref());
-                let it = zoomout::Iterate::start(px, py, &rounds.pull_back(truth, size), None)
-                    .grow(px, py, None, handover, step, cancel)?;
+                let it = zoomout::Iterate::start(px, py, &rounds.pull_back(truth, size))
+                    .grow(px, py, handover, step, cancel)?;
                 let refinement = Refinement::new(null, target, &x, &y, p, cancel)?;
                 let estimate = MapEstimate {
                     c: it.c,

@@ -4,7 +4,6 @@
 //! the subsample's ZoomOut from each start, the start of lowest spectral
 //! energy chosen at each of the `select_paths` comparison sizes.
 
-use crate::orientation::{Fields, Orientation};
 use crate::prepare::Prepared;
 use crate::spectral::{self, Spectral};
 use crate::{FmMatcher, fit, zoomout};
@@ -19,9 +18,6 @@ const SIGN_POINTS: usize = 1000;
 const SIGN_DIMS: usize = 10;
 /// Neighbouring eigenfunctions may trade places below this eigenvalue ratio.
 const SWAP_RATIO: f64 = 1.1;
-
-/// X's and Y's orientation fields.
-pub type BothFields = (Fields, Fields);
 
 /// A functional map and the subsample map it came with.
 #[derive(Clone, Debug)]
@@ -46,17 +42,6 @@ impl FmMatcher {
         target: &Shape,
         cancel: &mesh_core::Cancel,
     ) -> Result<Vec<MapEstimate>, MatchError> {
-        Ok(self.functional_maps_and_fields(null, target, cancel)?.0)
-    }
-
-    /// [`functional_maps`](Self::functional_maps), and X's and Y's
-    /// orientation fields when they are on (`orient_fields`).
-    pub fn functional_maps_and_fields(
-        &self,
-        null: &Shape,
-        target: &Shape,
-        cancel: &mesh_core::Cancel,
-    ) -> Result<(Vec<MapEstimate>, Option<BothFields>), MatchError> {
         let p = &self.params;
         let x = self.prepared_until(null, cancel)?;
         let y = self.prepared_until(target, cancel)?;
@@ -149,18 +134,6 @@ impl FmMatcher {
         // Each hypothesis grown to `select_size`, the one of lowest energy
         // there grown on to `K` (the energies at one size compare).
         let (px, py) = (x.phi_sample.as_ref(), y.phi_sample.as_ref());
-        // The orientation fields at the subsamples, when on.
-        let whole = (p.orient_fields > 0.0).then(|| {
-            rayon::join(
-                || Fields::new(null, sx, &fx, e),
-                || Fields::new(target, sy, &fy, e),
-            )
-        });
-        let fields = whole.as_ref().map(|(gx, gy)| Orientation {
-            gx: gx.rows(&x.sample),
-            gy: gy.rows(&y.sample),
-            weight: p.orient_fields,
-        });
         let select = p.select_size.clamp(k0, k);
         let mut priors: Vec<Option<(Mat<f64>, usize, f64)>> = hyps
             .iter()
@@ -212,7 +185,7 @@ impl FmMatcher {
                     operators,
                     prior,
                 })?;
-                Ok(zoomout::Iterate::start(px, py, &c0, fields.as_ref()))
+                Ok(zoomout::Iterate::start(px, py, &c0))
             })
             .collect::<Result<Vec<_>, MatchError>>()?;
         let zoom_to = zoomout::handover_size(p, k);
@@ -223,7 +196,7 @@ impl FmMatcher {
         // a size off the grid it ends elsewhere, and only equal maps are
         // dropped.
         let paths = p.select_paths.max(1);
-        let mut growths = zoomout::Growths::new(starts, px, py, fields.as_ref(), p.step, cancel);
+        let mut growths = zoomout::Growths::new(starts, px, py, p.step, cancel);
         let mut on_grid_starts = Vec::with_capacity(paths);
         let mut estimates: Vec<MapEstimate> = Vec::with_capacity(paths);
         for i in (0..paths).rev() {
@@ -244,7 +217,7 @@ impl FmMatcher {
             } else {
                 it
             };
-            let it = it.grow(px, py, fields.as_ref(), zoom_to, p.step, cancel)?;
+            let it = it.grow(px, py, zoom_to, p.step, cancel)?;
             if estimates.iter().all(|e| e.map != it.map) {
                 estimates.push(MapEstimate {
                     c: it.c,
@@ -252,6 +225,6 @@ impl FmMatcher {
                 });
             }
         }
-        Ok((estimates, whole))
+        Ok(estimates)
     }
 }

@@ -91,6 +91,9 @@
 //!    `C` then commutes better with the Laplacians (before and after the
 //!    rounds) and the reflected share halves.
 //!
+//! The diagnostic `mixed_orientation_final` is the share of Y's faces
+//! the final map turns against the majority ([`mixed_orientation`]).
+//!
 //! Options, off by default and measured in `docs/results.md`: shortcuts
 //! read off the map instead of Y's handles (`shortcut_ratio`), the coupled
 //! two-way refinement of Ren et al. 2021 instead of the dense rounds
@@ -119,7 +122,6 @@ pub mod dense;
 pub mod distortion;
 pub mod estimate;
 pub mod fit;
-pub mod orientation;
 pub mod outliers;
 pub mod params;
 pub mod precise;
@@ -253,12 +255,11 @@ impl FmMatcher {
             None => (null, target),
         };
         cancel.check()?;
-        let (mut estimates, fields) = self.functional_maps_and_fields(null, target, cancel)?;
+        let mut estimates = self.functional_maps(null, target, cancel)?;
         let p = &self.params;
         let x = self.prepared(null)?;
         let y = self.prepared(target)?;
-        let refinement = refine::Refinement::new(null, target, &x, &y, p, cancel)?
-            .with_fields(fields.as_ref().filter(|_| p.orient_dense));
+        let refinement = refine::Refinement::new(null, target, &x, &y, p, cancel)?;
         // Before the costly comparison, the paths that are the first's
         // mirror image dropped.
         let mut mirrored_paths = 0;

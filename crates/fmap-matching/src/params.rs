@@ -60,13 +60,6 @@ pub struct FmParams {
     /// basin on 3 of 135 default pairs); a mirror reverses the
     /// orientation, so this term decides it.
     pub free_orient: f64,
-    /// Weight of the orientation fields in the subsample's and the dense
-    /// nearest-neighbour steps ([`crate::orientation`]; 0: off), relative
-    /// to the spectral embedding at each size.
-    pub orient_fields: f64,
-    /// The orientation fields in the dense rounds too, not only in the
-    /// subsample's ZoomOut.
-    pub orient_dense: bool,
     /// Size to which every hypothesis is refined before the one of lowest
     /// energy goes on alone to `k_max` (default 40).
     pub select_size: usize,
@@ -233,8 +226,6 @@ impl Default for FmParams {
             hypotheses: 4,
             free_start: true,
             free_orient: 1.0,
-            orient_fields: 0.0,
-            orient_dense: false,
             select_size: 40,
             select_paths: 3,
             distortion_points: 128,
@@ -349,7 +340,6 @@ impl FmParams {
             ("w_comm", self.w_comm),
             ("w_orient", self.w_orient),
             ("free_orient", self.free_orient),
-            ("orient_fields", self.orient_fields),
             ("w_bijectivity", self.w_bijectivity),
             ("w_properness", self.w_properness),
             ("w_commutativity", self.w_commutativity),

@@ -8,7 +8,6 @@
 //! topologies, the null's mirror map) is set up once per pair in
 //! [`Refinement::new`] and shared by every map refined.
 
-use crate::orientation::Fields;
 use crate::params::FmParams;
 use crate::prepare::Prepared;
 use crate::rounds::{Grown, Rounds};
@@ -100,16 +99,6 @@ impl<'a> Refinement<'a> {
             topo_y: target.topology()?,
             mirror: unmix::mirror(null)?,
         })
-    }
-
-    /// This set-up with the orientation fields of X and Y beside the dense
-    /// rounds' embeddings ([`crate::orientation`]), when given.
-    pub fn with_fields(mut self, fields: Option<&(Fields, Fields)>) -> Self {
-        if let Some((fx, fy)) = fields {
-            let weight = self.p.orient_fields;
-            self.rounds = self.rounds.map(|r| r.with_fields(fx, fy, weight));
-        }
-        self
     }
 
     /// The dense map grown from `estimate`: each vertex of Y first to the

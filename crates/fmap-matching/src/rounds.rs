@@ -7,7 +7,6 @@
 //! included: what they need is the order of the candidates' distances.
 
 use crate::dense;
-use crate::orientation::Fields;
 use crate::params::FmParams;
 use crate::prepare::Prepared;
 use faer::Mat;
@@ -28,48 +27,8 @@ pub struct Rounds<'a> {
     /// The narrower windows of the sizes between the first and the last.
     growth_windows: dense::Windows<'a>,
     kx: usize,
-    /// The orientation fields beside the embeddings, if on.
-    fields: Option<DenseFields>,
     /// Checked before each search: a stopped run leaves the rounds.
     cancel: Cancel,
-}
-
-/// Both shapes' orientation fields at every vertex, in f32, and their
-/// weight ([`crate::orientation`]).
-struct DenseFields {
-    /// X's fields, `nx x q` row-major.
-    gx: Vec<f32>,
-    /// Y's fields, `ny x q` row-major.
-    gy: Vec<f32>,
-    q: usize,
-    weight: f64,
-}
-
-impl DenseFields {
-    /// The side the map `t` reads (+1 on a tie).
-    fn sign_of(&self, t: &[u32]) -> f32 {
-        let q = self.q;
-        let agreement: f64 = t
-            .iter()
-            .enumerate()
-            .map(|(v, &u)| {
-                let (a, b) = (
-                    &self.gy[v * q..(v + 1) * q],
-                    &self.gx[u as usize * q..(u as usize + 1) * q],
-                );
-                a.iter().zip(b).map(|(p, r)| f64::from(p * r)).sum::<f64>()
-            })
-            .sum();
-        if agreement < 0.0 { -1.0 } else { 1.0 }
-    }
-
-    /// `rows` (`n x size`) with `scale` times the fields `g` after each.
-    fn widened(rows: &[f32], size: usize, g: &[f32], q: usize, scale: f32) -> Vec<f32> {
-        rows.chunks(size.max(1))
-            .zip(g.chunks(q.max(1)))
-            .flat_map(|(r, f)| r.iter().copied().chain(f.iter().map(|a| scale * a)))
-            .collect()
-    }
 }
 
 /// A map (each vertex of Y, its image on X) and its `C`.
@@ -116,22 +75,8 @@ impl<'a> Rounds<'a> {
                 hoods: x.growth_hoods.as_ref().unwrap_or(&x.hoods),
             },
             kx,
-            fields: None,
             cancel: Cancel::never(),
         }
-    }
-
-    /// These rounds with the orientation fields of X and Y beside the
-    /// embeddings, weighted by `weight` ([`crate::orientation`]).
-    pub fn with_fields(mut self, x: &Fields, y: &Fields, weight: f64) -> Self {
-        let f32s = |f: &Fields| f.values.iter().map(|&a| a as f32).collect();
-        self.fields = Some(DenseFields {
-            gx: f32s(x),
-            gy: f32s(y),
-            q: x.q,
-            weight,
-        });
-        self
     }
 
     /// These rounds, stopped with [`MatchError::Stopped`] once `cancel`
@@ -189,16 +134,8 @@ impl<'a> Rounds<'a> {
         t: &[u32],
         w: &dense::Windows,
     ) -> (Vec<u32>, f64) {
-        let carried = dense::carried_rows(self.px.as_ref(), c, size);
-        let Some(f) = &self.fields else {
-            return dense::nearest_in_windows(py, &carried, size, t, w);
-        };
-        // The fields beside both embeddings, X's read on the side `t` reads.
-        let scale = (f.weight * (size as f64 / f.q.max(1) as f64).sqrt()) as f32;
-        let sign = f.sign_of(t);
-        let db = DenseFields::widened(&carried, size, &f.gx, f.q, sign * scale);
-        let query = DenseFields::widened(py, size, &f.gy, f.q, scale);
-        dense::nearest_in_windows(&query, &db, size + f.q, t, w)
+        let q = dense::carried_rows(self.px.as_ref(), c, size);
+        dense::nearest_in_windows(py, &q, size, t, w)
     }
 
     /// The rounds from the first dense map `t` and `C` at size `c.nrows()`
@@ -294,28 +231,5 @@ impl<'a> Rounds<'a> {
     pub fn residual(&self, t: &[u32], c: &Mat<f64>) -> f64 {
         let carried = dense::carried_rows(self.px.as_ref(), c, self.kx);
         dense::embedding_residual(&self.py, &carried, self.kx, t, self.mass_y)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_fields_are_set_beside_each_row_and_read_the_maps_side() {
-        let rows = [1.0, 2.0, 3.0, 4.0];
-        let g = [0.5, -0.5];
-        assert_eq!(
-            DenseFields::widened(&rows, 2, &g, 1, 2.0),
-            vec![1.0, 2.0, 1.0, 3.0, 4.0, -1.0]
-        );
-        let f = DenseFields {
-            gx: vec![1.0, -1.0],
-            gy: vec![1.0, -1.0],
-            q: 1,
-            weight: 1.0,
-        };
-        assert_eq!(f.sign_of(&[0, 1]), 1.0);
-        assert_eq!(f.sign_of(&[1, 0]), -1.0);
     }
 }

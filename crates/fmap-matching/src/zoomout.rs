@@ -22,7 +22,6 @@
 
 use crate::FmParams;
 use crate::dense::SearchScalar;
-use crate::orientation::Orientation;
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};
 use mesh_core::{Cancel, MatchError};
@@ -103,39 +102,6 @@ pub fn map_from(px: MatRef<'_, f64>, py: MatRef<'_, f64>, c: &Mat<f64>) -> Vec<u
     let k = c.nrows();
     let db = carried(px, c);
     nearest_rows_checked(py.subcols(0, k), db.as_ref())
-}
-
-/// [`map_from`] with the orientation fields of `o` beside the embeddings,
-/// X's read with `sign` ([`crate::orientation`]); `map_from` itself
-/// without them.
-pub fn map_oriented(
-    px: MatRef<'_, f64>,
-    py: MatRef<'_, f64>,
-    c: &Mat<f64>,
-    o: Option<&Orientation>,
-    sign: f64,
-) -> Vec<u32> {
-    let Some(o) = o else {
-        return map_from(px, py, c);
-    };
-    let (k, q) = (c.nrows(), o.gx.ncols());
-    let w = o.weight_at(k);
-    let x = carried(px, c);
-    let db = Mat::from_fn(x.nrows(), k + q, |r, j| {
-        if j < k {
-            x[(r, j)]
-        } else {
-            sign * w * o.gx[(r, j - k)]
-        }
-    });
-    let query = Mat::from_fn(py.nrows(), k + q, |r, j| {
-        if j < k {
-            py[(r, j)]
-        } else {
-            w * o.gy[(r, j - k)]
-        }
-    });
-    nearest_rows_checked(query.as_ref(), db.as_ref())
 }
 
 /// [`nearest_rows`] in `f64`, searched in `f32`: for each row the rows of
@@ -242,34 +208,16 @@ pub fn handover_size(p: &FmParams, k: usize) -> usize {
 pub struct Iterate {
     /// The functional map (`k x k`).
     pub c: Mat<f64>,
-    /// Each point of Y to a point of X, from `c` ([`map_oriented`]).
+    /// Each point of Y to a point of X, from `c` ([`map_from`]).
     pub map: Vec<u32>,
-    /// The side the map reads by the orientation fields (+1 without them).
-    pub sign: f64,
 }
 
 impl Iterate {
-    /// The start from `c0`: its map, and with the orientation fields `o`
-    /// the side that map reads, then the map again with them.
-    pub fn start(
-        px: MatRef<'_, f64>,
-        py: MatRef<'_, f64>,
-        c0: &Mat<f64>,
-        o: Option<&Orientation>,
-    ) -> Self {
-        let map = map_from(px, py, c0);
-        let Some(o) = o else {
-            return Self {
-                c: c0.clone(),
-                map,
-                sign: 1.0,
-            };
-        };
-        let sign = o.sign_of(&map);
+    /// The start from `c0`: its map.
+    pub fn start(px: MatRef<'_, f64>, py: MatRef<'_, f64>, c0: &Mat<f64>) -> Self {
         Self {
             c: c0.clone(),
-            map: map_oriented(px, py, c0, Some(o), sign),
-            sign,
+            map: map_from(px, py, c0),
         }
     }
 
@@ -280,7 +228,6 @@ impl Iterate {
         mut self,
         px: MatRef<'_, f64>,
         py: MatRef<'_, f64>,
-        o: Option<&Orientation>,
         k_to: usize,
         step: usize,
         cancel: &Cancel,
@@ -290,7 +237,7 @@ impl Iterate {
             cancel.check()?;
             k = (k + step).min(k_to);
             self.c = c_from(px, py, &self.map, k)?;
-            self.map = map_oriented(px, py, &self.c, o, self.sign);
+            self.map = map_from(px, py, &self.c);
         }
         Ok(self)
     }
@@ -308,8 +255,6 @@ impl Iterate {
 pub struct Growths<'a> {
     px: MatRef<'a, f64>,
     py: MatRef<'a, f64>,
-    /// The orientation fields of the map steps, if on.
-    orientation: Option<&'a Orientation>,
     step: usize,
     /// Each start's iterates at `k0, k0 + step, ...`, as far as grown.
     grid: Vec<Vec<Iterate>>,
@@ -324,14 +269,12 @@ impl<'a> Growths<'a> {
         starts: Vec<Iterate>,
         px: MatRef<'a, f64>,
         py: MatRef<'a, f64>,
-        orientation: Option<&'a Orientation>,
         step: usize,
         cancel: &Cancel,
     ) -> Self {
         Self {
             px,
             py,
-            orientation,
             step: step.max(1),
             grid: starts.into_iter().map(|s| vec![s]).collect(),
             cancel: cancel.clone(),
@@ -357,8 +300,7 @@ impl<'a> Growths<'a> {
     /// Start `i` grown to `size` (at least its own), as
     /// `Iterate::grow(size)` from the start gives it.
     pub fn grown(&mut self, i: usize, size: usize) -> Result<Iterate, MatchError> {
-        let (px, py, o) = (self.px, self.py, self.orientation);
-        let (step, cancel) = (self.step, &self.cancel);
+        let (px, py, step, cancel) = (self.px, self.py, self.step, &self.cancel);
         let grid = &mut self.grid[i];
         let k0 = grid[0].c.nrows();
         // The last grid size at or below `size`: the path passes it.
@@ -366,9 +308,9 @@ impl<'a> Growths<'a> {
         while grid.len() <= last {
             let next = grid[grid.len() - 1].clone();
             let k = next.c.nrows() + step;
-            grid.push(next.grow(px, py, o, k, step, cancel)?);
+            grid.push(next.grow(px, py, k, step, cancel)?);
         }
-        grid[last].clone().grow(px, py, o, size, step, cancel)
+        grid[last].clone().grow(px, py, size, step, cancel)
     }
 
     /// Of the starts, the one of lowest spectral energy once grown to
@@ -392,31 +334,6 @@ impl<'a> Growths<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_orientation_fields_decide_between_a_point_and_its_mirror() {
-        // X: n points and their mirror images, alike in the embedding and
-        // opposite in the fields; Y: the first n.
-        let (n, k) = (50, 6);
-        let base = Mat::from_fn(n, k, |i, j| ((i + 1) as f64 * (j + 1) as f64 * 0.37).sin());
-        let px = Mat::from_fn(2 * n, k, |i, j| base[(i % n, j)]);
-        let gx = Mat::from_fn(2 * n, 2, |i, j| {
-            let side = if i < n { 1.0 } else { -1.0 };
-            side * (1.0 + j as f64) * (1.0 + (i % n) as f64 / n as f64)
-        });
-        let o = Orientation {
-            gy: gx.subrows(0, n).to_owned(),
-            gx,
-            weight: 0.1,
-        };
-        let c = Mat::<f64>::identity(k, k);
-        let direct: Vec<u32> = (0..n as u32).collect();
-        let mirrored: Vec<u32> = (n as u32..2 * n as u32).collect();
-        let read = |sign| map_oriented(px.as_ref(), base.as_ref(), &c, Some(&o), sign);
-        assert_eq!(read(1.0), direct);
-        assert_eq!(read(-1.0), mirrored);
-        assert_eq!(o.sign_of(&mirrored), -1.0);
-    }
 
     #[test]
     fn nearest_rows_agree_with_brute_force() {
@@ -456,14 +373,13 @@ mod tests {
                         0.0
                     }
                 });
-                Iterate::start(px.as_ref(), py.as_ref(), &c0, None)
+                Iterate::start(px.as_ref(), py.as_ref(), &c0)
             })
             .collect();
         let mut growths = Growths::new(
             starts.clone(),
             px.as_ref(),
             py.as_ref(),
-            None,
             4,
             &Cancel::never(),
         );
@@ -472,7 +388,7 @@ mod tests {
             let shared = growths.grown(i, size).unwrap();
             let alone = starts[i]
                 .clone()
-                .grow(px.as_ref(), py.as_ref(), None, size, 4, &Cancel::never())
+                .grow(px.as_ref(), py.as_ref(), size, 4, &Cancel::never())
                 .unwrap();
             assert_eq!(shared.map, alone.map, "start {i} at {size}");
             assert_eq!(shared.c, alone.c, "start {i} at {size}");

@@ -1,5 +1,6 @@
 //! Self-matching: a creature matched to a randomly renumbered copy of itself
-//! comes out exact, every vertex (or every vertex mirrored).
+//! comes out exact, every vertex (or every vertex mirrored), and its
+//! final map turns no face against the others.
 
 #![allow(clippy::unwrap_used)] // test helpers: a failure is a failed test
 
@@ -60,6 +61,13 @@ fn a_permuted_copy_is_recovered_exactly() {
                 exact[r],
                 worst[r]
             );
+            // An exact map (or its mirror image) turns no face the other way.
+            let mixed = corr
+                .diagnostics
+                .iter()
+                .find(|(name, _)| name == "mixed_orientation_final")
+                .map(|&(_, v)| v);
+            assert_eq!(mixed, Some(0.0), "{}", c.name());
         }
     }
 }
