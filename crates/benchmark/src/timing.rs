@@ -54,3 +54,22 @@ pub fn biped_pair(version: Version, vertices: usize) -> Result<TimingPair> {
     };
     Ok((name, b.null, target))
 }
+
+/// Member `member` of the validation zoo (1-based, as `runner generate
+/// --zoo` numbers its shapes; seed 2010) at `vertices` requested against
+/// its first pose renumbered by `i -> 7919 i mod n`, named
+/// `zoo<member>-<n>`.
+pub fn zoo_pair(member: usize, vertices: usize) -> Result<TimingPair> {
+    let b = creatures::zoo::build(
+        member.saturating_sub(1),
+        &CreatureParams {
+            vertices,
+            seed: 2010,
+            version: Version::default(),
+        },
+    )?;
+    let n = b.null.n_vertices();
+    let order: Vec<u32> = (0..n as u32).map(|i| (i * 7919) % n as u32).collect();
+    let target = b.poses[0].permuted(&order)?;
+    Ok((format!("zoo{member:02}-{n}"), b.null, target))
+}

@@ -15,6 +15,12 @@
 //! 2), and fm whose free start is fitted without the orientation operators
 //! (`free-unoriented`, fm before issue 54).
 //!
+//! `match-zoo12-*`: the validation zoo's largest member (`runner generate
+//! --zoo`'s shape 12) at 21,500 vertices requested (30,698 made) against its
+//! first pose renumbered, fm and fm without its twisted parts placed again
+//! (`twisted`): issue 55's aim is at most 10 s for `*-prepare-null` and
+//! the match together.
+//!
 //! `search-2000x100/*`: one ZoomOut map step's nearest-neighbour search
 //! on 2,000 points of 100 coordinates, in `f64` (`nearest_rows`) and in
 //! `f32` checked in `f64` (`nearest_rows_checked`, what ZoomOut runs).
@@ -67,6 +73,20 @@ fn bench(c: &mut Criterion) {
     // the 32k-vertex biped issue 22's time aim names.
     let v1 = benchmark::timing::biped_pair(creatures::Version::V1, 25000).unwrap();
     test_kit::bench::time_pairs(c, vec![v1], &matchers);
+    let twisted = FmMatcher::new(FmParams {
+        untwist: false,
+        ..FmParams::default()
+    })
+    .unwrap();
+    let zoo = benchmark::timing::zoo_pair(12, 21500).unwrap();
+    test_kit::bench::time_pairs(
+        c,
+        vec![zoo],
+        &[
+            ("fm", &fm as &dyn mesh_core::Matcher),
+            ("twisted", &twisted as &dyn mesh_core::Matcher),
+        ],
+    );
 }
 
 fn search(c: &mut Criterion) {

@@ -91,6 +91,16 @@
 //!    `C` then commutes better with the Laplacians (before and after the
 //!    rounds) and the reflected share halves.
 //!
+//! 10. Twisted parts ([`twists`]), on the chosen map: a thin part read
+//!     with its cross-section mirrored turns its faces against the
+//!     majority. For each connected part of such faces, the rigid motion of
+//!     the majority's handedness that carries the 2 rings around it onto
+//!     their images (orthogonal Procrustes, scaled by the ratio of the
+//!     areas); where it fits the rings within 2 mean edges and the part 1.5
+//!     times worse, the part's vertices go to the vertices of X nearest
+//!     their moved positions. 3 passes, each kept if fewer faces turn
+//!     (`untwist`).
+//!
 //! The diagnostic `mixed_orientation_final` is the share of Y's faces
 //! the final map turns against the majority ([`mixed_orientation`]).
 //!
@@ -132,6 +142,7 @@ pub mod rounds;
 pub mod shortcuts;
 pub mod spectral;
 pub mod tears;
+pub mod twists;
 pub mod unmix;
 pub mod zoomout;
 
@@ -341,11 +352,11 @@ impl FmMatcher {
             map,
             c,
             diagnostics: refined_diagnostics,
-        } = if compare_previews {
+        } = refinement.finished(if compare_previews {
             refinement.complete(previews.swap_remove(chosen))?
         } else {
             refined.swap_remove(chosen)
-        };
+        });
         diagnostics.extend(refined_diagnostics);
         let px = &x.spectral.phi;
         let mut out = if p.precise_rings > 0 {

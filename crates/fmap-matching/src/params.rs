@@ -60,6 +60,10 @@ pub struct FmParams {
     /// basin on 3 of 135 default pairs); a mirror reverses the
     /// orientation, so this term decides it.
     pub free_orient: f64,
+    /// Place the parts the final map reads with their cross-section
+    /// mirrored again by rigid motions of the map's handedness
+    /// ([`crate::twists`]; default on).
+    pub untwist: bool,
     /// Size to which every hypothesis is refined before the one of lowest
     /// energy goes on alone to `k_max` (default 40).
     pub select_size: usize,
@@ -226,6 +230,7 @@ impl Default for FmParams {
             hypotheses: 4,
             free_start: true,
             free_orient: 1.0,
+            untwist: true,
             select_size: 40,
             select_paths: 3,
             distortion_points: 128,

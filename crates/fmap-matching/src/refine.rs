@@ -11,6 +11,7 @@
 use crate::params::FmParams;
 use crate::prepare::Prepared;
 use crate::rounds::{Grown, Rounds};
+use crate::twists;
 use crate::unmix::mixed_orientation;
 use crate::{MapEstimate, coupled, reflections, tears, unmix};
 use faer::Mat;
@@ -75,6 +76,8 @@ pub struct Refinement<'a> {
     topo_x: Arc<Topology>,
     topo_y: Arc<Topology>,
     mirror: Arc<Option<Vec<u32>>>,
+    /// X's mean edge length.
+    edge_x: f64,
 }
 
 impl<'a> Refinement<'a> {
@@ -87,6 +90,7 @@ impl<'a> Refinement<'a> {
         p: &'a FmParams,
         cancel: &Cancel,
     ) -> Result<Self, MatchError> {
+        let topo_x = null.topology()?;
         Ok(Self {
             null,
             target,
@@ -95,10 +99,51 @@ impl<'a> Refinement<'a> {
             p,
             rounds: (p.coupled_rounds == 0).then(|| Rounds::new(x, y).until(cancel)),
             normals: null.mesh().vertex_normals(),
-            topo_x: null.topology()?,
+            edge_x: mesh_core::mesh::mean_edge_length(null.mesh().positions(), &topo_x.edges),
+            topo_x,
             topo_y: target.topology()?,
             mirror: unmix::mirror(null)?,
         })
+    }
+
+    /// The chosen map with its twisted parts placed again ([`twists`],
+    /// with `untwist`), and the diagnostics: the passes kept and the
+    /// share of faces the map then turns against the majority
+    /// (`mixed_orientation_final`).
+    pub fn finished(&self, refined: Refined) -> Refined {
+        let Refined {
+            mut map,
+            mut c,
+            mut diagnostics,
+        } = refined;
+        let (x_mesh, y_mesh) = (self.null.mesh(), self.target.mesh());
+        if self.p.untwist {
+            let twists = twists::Twists {
+                x: x_mesh,
+                normals_x: &self.normals,
+                y: y_mesh,
+                topo_y: &self.topo_y,
+                scale: (self.x.spectral.area / self.y.spectral.area).sqrt(),
+                edge_x: self.edge_x,
+            };
+            let (untwisted, passes) = twists.untwisted(&map);
+            diagnostics.push(("untwist_passes", passes as f64));
+            if passes > 0 {
+                if let Some(rounds) = &self.rounds {
+                    c = rounds.pull_back(&untwisted, rounds.size());
+                }
+                map = untwisted;
+            }
+        }
+        diagnostics.push((
+            "mixed_orientation_final",
+            mixed_orientation(x_mesh, &self.normals, y_mesh, &map),
+        ));
+        Refined {
+            map,
+            c,
+            diagnostics,
+        }
     }
 
     /// The dense map grown from `estimate`: each vertex of Y first to the
@@ -247,10 +292,6 @@ impl<'a> Refinement<'a> {
                 c = first_c;
             }
         }
-        diagnostics.push((
-            "mixed_orientation_final",
-            mixed_orientation(x_mesh, normals, y_mesh, &map),
-        ));
         Ok(Refined {
             map,
             c,

@@ -66,7 +66,7 @@ pub fn mirror(shape: &Shape) -> Result<Arc<Option<Vec<u32>>>, MatchError> {
 /// Each face of `y` through `t`: +1 or -1 by the way its images turn
 /// against X's normal at the first, 0 when two images coincide or the
 /// turn is flat.
-fn face_turns(x: &TriMesh, normals: &[Vec3], y: &TriMesh, t: &[u32]) -> Vec<f64> {
+pub(crate) fn face_turns(x: &TriMesh, normals: &[Vec3], y: &TriMesh, t: &[u32]) -> Vec<f64> {
     y.faces()
         .iter()
         .map(|f| {

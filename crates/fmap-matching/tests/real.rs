@@ -28,10 +28,9 @@ fn real_isometry_pairs_beat_the_pyfm_reference() {
     eprintln!("fm average {avg:.2}");
     // The pyFM reference of issue 11 on four of these pairs: 2.23 and 1.92
     // (dog, strengths 1 and 5), 35.4 and 29.7 (horse), averaging 17.3; no
-    // pair may mix orientations as its horse maps do. With the basis grown
-    // to 200 on these meshes fm averages 2.02 (docs/results.md), at most
-    // 3.12 (horse 1); the bounds leave room for the last bits of the
-    // eigenbases, which differ between machines.
+    // pair may mix orientations as its horse maps do. fm averages 1.93
+    // (docs/results.md), at most 3.10 (horse 1); the bounds leave room for
+    // the last bits of the eigenbases, which differ between machines.
     assert!(avg < 2.3, "average {avg:.2}");
     for s in &scores {
         assert!(s.d < 3.5, "{}: {:.2}", s.pair.stem(), s.d);
