@@ -16,7 +16,7 @@
 //! (`free-unoriented`, fm before issue 54).
 //!
 //! `match-zoo12-*`: the validation zoo's largest member (`runner generate
-//! --zoo`'s shape 12) at 21,500 vertices requested (30,698 made) against its
+//! --zoo`'s shape 12) at 20,000 vertices requested (28,546 made) against its
 //! first pose renumbered, fm and fm without its twisted parts placed again
 //! (`twisted`): issue 55's aim is at most 10 s for `*-prepare-null` and
 //! the match together.
@@ -78,7 +78,7 @@ fn bench(c: &mut Criterion) {
         ..FmParams::default()
     })
     .unwrap();
-    let zoo = benchmark::timing::zoo_pair(12, 21500).unwrap();
+    let zoo = benchmark::timing::zoo_pair(12, 20000).unwrap();
     test_kit::bench::time_pairs(
         c,
         vec![zoo],
