@@ -356,7 +356,7 @@ impl FmMatcher {
             refinement.complete(previews.swap_remove(chosen))?
         } else {
             refined.swap_remove(chosen)
-        });
+        })?;
         diagnostics.extend(refined_diagnostics);
         let px = &x.spectral.phi;
         let mut out = if p.precise_rings > 0 {

@@ -78,6 +78,8 @@ pub struct Refinement<'a> {
     mirror: Arc<Option<Vec<u32>>>,
     /// X's mean edge length.
     edge_x: f64,
+    /// Checked before each stage that does not check it itself.
+    cancel: Cancel,
 }
 
 impl<'a> Refinement<'a> {
@@ -103,14 +105,16 @@ impl<'a> Refinement<'a> {
             topo_x,
             topo_y: target.topology()?,
             mirror: unmix::mirror(null)?,
+            cancel: cancel.clone(),
         })
     }
 
     /// The chosen map with its twisted parts placed again ([`twists`],
     /// with `untwist`), and the diagnostics: the passes kept and the
     /// share of faces the map then turns against the majority
-    /// (`mixed_orientation_final`).
-    pub fn finished(&self, refined: Refined) -> Refined {
+    /// (`mixed_orientation_final`); stopped with [`MatchError::Stopped`]
+    /// once the run's cancel says so.
+    pub fn finished(&self, refined: Refined) -> Result<Refined, MatchError> {
         let Refined {
             mut map,
             mut c,
@@ -126,7 +130,7 @@ impl<'a> Refinement<'a> {
                 scale: (self.x.spectral.area / self.y.spectral.area).sqrt(),
                 edge_x: self.edge_x,
             };
-            let (untwisted, passes) = twists.untwisted(&map);
+            let (untwisted, passes) = twists.untwisted(&map, &self.cancel)?;
             diagnostics.push(("untwist_passes", passes as f64));
             if passes > 0 {
                 if let Some(rounds) = &self.rounds {
@@ -139,11 +143,11 @@ impl<'a> Refinement<'a> {
             "mixed_orientation_final",
             mixed_orientation(x_mesh, &self.normals, y_mesh, &map),
         ));
-        Refined {
+        Ok(Refined {
             map,
             c,
             diagnostics,
-        }
+        })
     }
 
     /// The dense map grown from `estimate`: each vertex of Y first to the

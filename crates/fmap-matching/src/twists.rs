@@ -27,7 +27,7 @@
 use faer::Mat;
 use mesh_core::geometry::{Vec3, sub};
 use mesh_core::knn::NearestNeighbors;
-use mesh_core::{Topology, TriMesh};
+use mesh_core::{Cancel, MatchError, Topology, TriMesh};
 
 /// Rings around a turned part whose images join the fit.
 pub const RINGS: usize = 2;
@@ -70,8 +70,9 @@ pub struct Twists<'a> {
 
 impl Twists<'_> {
     /// `t` with its twisted parts placed again ([`PASSES`] passes, each
-    /// kept if it turns fewer faces), and the passes kept.
-    pub fn untwisted(&self, t: &[u32]) -> (Vec<u32>, usize) {
+    /// kept if it turns fewer faces), and the passes kept; stopped with
+    /// [`MatchError::Stopped`] before a pass once `cancel` says so.
+    pub fn untwisted(&self, t: &[u32], cancel: &Cancel) -> Result<(Vec<u32>, usize), MatchError> {
         let nearest = NearestNeighbors::from_points3(self.x.positions());
         let mut map = t.to_vec();
         let mut turned = self.turned(&map).1;
@@ -80,6 +81,7 @@ impl Twists<'_> {
             if turned == 0 {
                 break;
             }
+            cancel.check()?;
             let next = self.pass(&map, &nearest);
             let now = self.turned(&next).1;
             if now >= turned {
@@ -87,7 +89,7 @@ impl Twists<'_> {
             }
             (map, turned, kept) = (next, now, kept + 1);
         }
-        (map, kept)
+        Ok((map, kept))
     }
 
     /// The majority's sign (+1 or -1) and the faces turning against it.
@@ -310,19 +312,28 @@ mod tests {
             edge_x: mesh_core::mesh::mean_edge_length(mesh.positions(), &topo.edges),
         };
         assert!(twists.turned(&twisted).1 > 20);
-        let (mended, kept) = twists.untwisted(&twisted);
+        let never = Cancel::never();
+        let (mended, kept) = twists
+            .untwisted(&twisted, &never)
+            .unwrap_or_else(|e| panic!("{e}"));
         assert!(kept >= 1);
         assert_eq!(twists.turned(&mended).1, 0);
         let wrong = mended.iter().zip(&identity).filter(|(a, b)| a != b).count();
         assert_eq!(wrong, 0, "{wrong} vertices off");
-        assert_eq!(twists.untwisted(&identity), (identity.clone(), 0));
+        assert_eq!(
+            twists.untwisted(&identity, &never).ok(),
+            Some((identity.clone(), 0))
+        );
         // The mirror map turns every face alike: nothing to mend.
-        assert_eq!(twists.untwisted(&mirror).1, 0);
+        assert_eq!(twists.untwisted(&mirror, &never).map(|r| r.1).ok(), Some(0));
         // A cap of a fifth of the sphere is no thin part: left alone.
         let large: Vec<u32> = (0..p.len())
             .map(|v| if p[v][2] > 0.6 { mirror[v] } else { v as u32 })
             .collect();
         assert!(twists.turned(&large).1 > 100);
-        assert_eq!(twists.untwisted(&large), (large.clone(), 0));
+        assert_eq!(
+            twists.untwisted(&large, &never).ok(),
+            Some((large.clone(), 0))
+        );
     }
 }
