@@ -7,7 +7,8 @@
 //!
 //! with names `hypotheses`, `beam`, `select_size`, `k_max`, `search_radius`,
 //! `dense_rounds`, `w_comm`, `w_orient`, `w_prior`, `subsample`, `free_start`
-//! (0 or 1), `free_orient`, `spike_ratio` (`inf` turns it off).
+//! (0 or 1), `free_orient`, `spike_ratio` (`inf` turns it off), `untwist`
+//! (0 or 1).
 
 #![allow(clippy::unwrap_used)] // an example: a failure ends it
 
@@ -42,6 +43,7 @@ fn main() {
             "free_start" => p.free_start = f != 0.0,
             "free_orient" => p.free_orient = f,
             "spike_ratio" => p.spike_ratio = f,
+            "untwist" => p.untwist = f != 0.0,
             other => panic!("unknown parameter {other}"),
         }
     }
