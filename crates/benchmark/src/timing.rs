@@ -45,8 +45,7 @@ pub fn biped_pair(version: Version, vertices: usize) -> Result<TimingPair> {
         },
     )?;
     let n = b.null.n_vertices();
-    let order: Vec<u32> = (0..n as u32).map(|i| (i * 7919) % n as u32).collect();
-    let target = b.poses[0].permuted(&order)?;
+    let target = renumbered(&b.poses[0])?;
     let name = if version == Version::default() {
         format!("biped-{n}")
     } else {
@@ -68,8 +67,17 @@ pub fn zoo_pair(member: usize, vertices: usize) -> Result<TimingPair> {
             version: Version::default(),
         },
     )?;
-    let n = b.null.n_vertices();
-    let order: Vec<u32> = (0..n as u32).map(|i| (i * 7919) % n as u32).collect();
-    let target = b.poses[0].permuted(&order)?;
-    Ok((format!("zoo{member:02}-{n}"), b.null, target))
+    let target = renumbered(&b.poses[0])?;
+    Ok((
+        format!("zoo{member:02}-{}", b.null.n_vertices()),
+        b.null,
+        target,
+    ))
+}
+
+/// `pose` with its vertices renumbered by `i -> 7919 i mod n`.
+fn renumbered(pose: &TriMesh) -> Result<TriMesh> {
+    let n = pose.n_vertices() as u32;
+    let order: Vec<u32> = (0..n).map(|i| (i * 7919) % n).collect();
+    Ok(pose.permuted(&order)?)
 }

@@ -270,7 +270,8 @@ pub fn commutativity(c: &Mat<f64>, lambda_x: &[f64], lambda_y: &[f64]) -> f64 {
     (off / norm.max(f64::MIN_POSITIVE)).sqrt()
 }
 
-fn det3(m: &[[f64; 3]; 3]) -> f64 {
+/// The determinant of a 3 x 3 matrix, row by row.
+pub(crate) fn det3(m: &[[f64; 3]; 3]) -> f64 {
     m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
         - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])

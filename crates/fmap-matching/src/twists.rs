@@ -75,42 +75,37 @@ impl Twists<'_> {
     pub fn untwisted(&self, t: &[u32], cancel: &Cancel) -> Result<(Vec<u32>, usize), MatchError> {
         let nearest = NearestNeighbors::from_points3(self.x.positions());
         let mut map = t.to_vec();
-        let mut turned = self.turned(&map).1;
+        let mut turns = self.turns(&map);
+        let mut turned = against_majority(&turns).1;
         let mut kept = 0;
         for _ in 0..PASSES {
             if turned == 0 {
                 break;
             }
             cancel.check()?;
-            let next = self.pass(&map, &nearest);
-            let now = self.turned(&next).1;
+            let next = self.pass(&map, &turns, &nearest);
+            let next_turns = self.turns(&next);
+            let now = against_majority(&next_turns).1;
             if now >= turned {
                 break;
             }
-            (map, turned, kept) = (next, now, kept + 1);
+            (map, turns, turned, kept) = (next, next_turns, now, kept + 1);
         }
         Ok((map, kept))
     }
 
-    /// The majority's sign (+1 or -1) and the faces turning against it.
-    fn turned(&self, t: &[u32]) -> (f64, usize) {
-        let turns = crate::unmix::face_turns(self.x, self.normals_x, self.y, t);
-        let pos = turns.iter().filter(|&&s| s > 0.0).count();
-        let neg = turns.iter().filter(|&&s| s < 0.0).count();
-        if pos >= neg { (1.0, neg) } else { (-1.0, pos) }
+    /// How each face of Y turns through `t` ([`crate::unmix::face_turns`]).
+    fn turns(&self, t: &[u32]) -> Vec<f64> {
+        crate::unmix::face_turns(self.x, self.normals_x, self.y, t)
     }
 
-    /// One pass: every turned part placed again.
-    fn pass(&self, t: &[u32], nearest: &NearestNeighbors) -> Vec<u32> {
-        let turns = crate::unmix::face_turns(self.x, self.normals_x, self.y, t);
-        let majority = if turns.iter().sum::<f64>() >= 0.0 {
-            1.0
-        } else {
-            -1.0
-        };
+    /// One pass over the map `t`, whose faces turn as `turns`: every turned
+    /// part placed again.
+    fn pass(&self, t: &[u32], turns: &[f64], nearest: &NearestNeighbors) -> Vec<u32> {
+        let majority = against_majority(turns).0;
         let n = self.y.n_vertices();
         let mut in_turned = vec![false; n];
-        for (f, &s) in self.y.faces().iter().zip(&turns) {
+        for (f, &s) in self.y.faces().iter().zip(turns) {
             if s == -majority {
                 for &v in f {
                     in_turned[v as usize] = true;
@@ -183,15 +178,11 @@ impl Twists<'_> {
             if ring_fit > RING_FIT * self.edge_x || part_fit < PART_RATIO * ring_fit {
                 continue;
             }
-            let moved: Vec<u32> = part
-                .iter()
-                .map(|&v| {
-                    let q = motion.apply(self.y.positions()[v as usize]);
-                    nearest.nearest(&q).map_or(t[v as usize], |(u, _)| u)
-                })
-                .collect();
-            for (&v, &u) in part.iter().zip(&moved) {
-                out[v as usize] = u;
+            for &v in &part {
+                let q = motion.apply(self.y.positions()[v as usize]);
+                if let Some((u, _)) = nearest.nearest(&q) {
+                    out[v as usize] = u;
+                }
             }
         }
         out
@@ -226,9 +217,10 @@ impl Twists<'_> {
         }
         let svd = h.svd().ok()?;
         let (u, w) = (svd.U(), svd.V());
-        let det_uv = det3(&Mat::from_fn(3, 3, |i, j| {
-            (0..3).map(|l| u[(i, l)] * w[(j, l)]).sum::<f64>()
-        }));
+        let uv: [[f64; 3]; 3] = std::array::from_fn(|i| {
+            std::array::from_fn(|j| (0..3).map(|l| u[(i, l)] * w[(j, l)]).sum())
+        });
+        let det_uv = crate::reflections::det3(&uv);
         let last = if det_uv * sign < 0.0 { -1.0 } else { 1.0 };
         let r = Mat::from_fn(3, 3, |i, j| {
             (0..3)
@@ -277,10 +269,11 @@ impl Motion {
     }
 }
 
-fn det3(m: &Mat<f64>) -> f64 {
-    m[(0, 0)] * (m[(1, 1)] * m[(2, 2)] - m[(1, 2)] * m[(2, 1)])
-        - m[(0, 1)] * (m[(1, 0)] * m[(2, 2)] - m[(1, 2)] * m[(2, 0)])
-        + m[(0, 2)] * (m[(1, 0)] * m[(2, 1)] - m[(1, 1)] * m[(2, 0)])
+/// The majority's sign (+1 or -1) among the face turns `turns`, and the
+/// faces turning against it.
+fn against_majority(turns: &[f64]) -> (f64, usize) {
+    let (pos, neg) = crate::unmix::turn_counts(turns);
+    if pos >= neg { (1.0, neg) } else { (-1.0, pos) }
 }
 
 #[cfg(test)]
@@ -311,13 +304,13 @@ mod tests {
             scale: 1.0,
             edge_x: mesh_core::mesh::mean_edge_length(mesh.positions(), &topo.edges),
         };
-        assert!(twists.turned(&twisted).1 > 20);
+        assert!(against_majority(&twists.turns(&twisted)).1 > 20);
         let never = Cancel::never();
         let (mended, kept) = twists
             .untwisted(&twisted, &never)
             .unwrap_or_else(|e| panic!("{e}"));
         assert!(kept >= 1);
-        assert_eq!(twists.turned(&mended).1, 0);
+        assert_eq!(against_majority(&twists.turns(&mended)).1, 0);
         let wrong = mended.iter().zip(&identity).filter(|(a, b)| a != b).count();
         assert_eq!(wrong, 0, "{wrong} vertices off");
         assert_eq!(
@@ -330,7 +323,7 @@ mod tests {
         let large: Vec<u32> = (0..p.len())
             .map(|v| if p[v][2] > 0.6 { mirror[v] } else { v as u32 })
             .collect();
-        assert!(twists.turned(&large).1 > 100);
+        assert!(against_majority(&twists.turns(&large)).1 > 100);
         assert_eq!(
             twists.untwisted(&large, &never).ok(),
             Some((large.clone(), 0))

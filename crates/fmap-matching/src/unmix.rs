@@ -34,10 +34,15 @@ pub const ROUNDS: usize = 10;
 /// mirrors the orientation throughout gives 0, one that mixes both up to
 /// 0.5. Faces whose images coincide are left out.
 pub fn mixed_orientation(x: &TriMesh, normals: &[Vec3], y: &TriMesh, t: &[u32]) -> f64 {
-    let turns = face_turns(x, normals, y, t);
+    let (pos, neg) = turn_counts(&face_turns(x, normals, y, t));
+    pos.min(neg) as f64 / (pos + neg).max(1) as f64
+}
+
+/// The faces turning each way among `turns` ([`face_turns`]): `(+1, -1)`.
+pub(crate) fn turn_counts(turns: &[f64]) -> (usize, usize) {
     let pos = turns.iter().filter(|&&s| s > 0.0).count();
     let neg = turns.iter().filter(|&&s| s < 0.0).count();
-    pos.min(neg) as f64 / (pos + neg).max(1) as f64
+    (pos, neg)
 }
 
 /// Fewest vertices of the null in two-cycles or fixed points of its mirror
